@@ -1,0 +1,32 @@
+//! `plantc-codegen`: from a checked [`plantc_dsl::ir::Model`] to specialised `no_std` Rust.
+//!
+//! ```text
+//! ir::Model --derive (discretisation, symbolic dynamics)--> coefficients and expression DAGs
+//!           --emit (quote!)--> TokenStream --prettyplease--> source text
+//! ```
+//!
+//! Invariant: the emitter never reports user errors. Everything a user can get wrong is
+//! diagnosed by the derivation phase, with a span from the model's [`plantc_dsl::SourceMap`];
+//! a failure after that is a bug in plantc.
+
+/// Floating-point type of the generated code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Float {
+    /// `f64` (the default).
+    #[default]
+    F64,
+    /// `f32`, for single-precision FPUs.
+    F32,
+}
+
+/// What to emit and how.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EmitOptions {
+    /// Floating-point type.
+    pub float: Float,
+    /// Emit a file for `include!` (no inner attributes) instead of a crate's `lib.rs`.
+    pub module: bool,
+    /// The model path as the user gave it, for the `@generated` header (never made absolute,
+    /// so output does not depend on the working directory).
+    pub model_path: String,
+}

@@ -1,0 +1,178 @@
+//! Diagnostics: one plain type for every error and warning plantc reports, and its rendering.
+//!
+//! Every phase returns a value plus a list of [`Diagnostic`]s instead of failing fast, so that
+//! all errors in a file are reported in one run. Rendering goes through codespan-reporting; the
+//! colourless form is what snapshot tests record.
+
+use std::ops::Range;
+
+use codespan_reporting::diagnostic as cs;
+use codespan_reporting::files::SimpleFile;
+use codespan_reporting::term;
+use serde::Serialize;
+
+/// A byte range in the model source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub struct Span {
+    /// First byte.
+    pub start: usize,
+    /// One past the last byte.
+    pub end: usize,
+}
+
+impl Span {
+    /// A span covering `start..end`.
+    pub const fn new(start: usize, end: usize) -> Self {
+        Span { start, end }
+    }
+
+    /// The byte range, for indexing the source.
+    pub fn range(self) -> Range<usize> {
+        self.start..self.end
+    }
+}
+
+/// Whether a diagnostic stops compilation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Severity {
+    /// The model is rejected.
+    Error,
+    /// Reported, but the model is accepted.
+    Warning,
+}
+
+/// A span with a short message shown under it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Label {
+    /// Where.
+    pub span: Span,
+    /// What, in a few words.
+    pub message: String,
+}
+
+/// One error or warning.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Diagnostic {
+    /// Stable code from the catalogue, e.g. `E0301`.
+    pub code: &'static str,
+    /// Error or warning.
+    pub severity: Severity,
+    /// One sentence saying what is wrong.
+    pub message: String,
+    /// The offending text.
+    pub primary: Label,
+    /// Related places, e.g. where the expected unit comes from.
+    pub secondary: Vec<Label>,
+    /// How to fix it.
+    pub help: Option<String>,
+    /// Extra facts.
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    /// An error at `span`.
+    pub fn error(code: &'static str, message: impl Into<String>, span: Span) -> Self {
+        Self::new(Severity::Error, code, message, span)
+    }
+
+    /// A warning at `span`.
+    pub fn warning(code: &'static str, message: impl Into<String>, span: Span) -> Self {
+        Self::new(Severity::Warning, code, message, span)
+    }
+
+    fn new(severity: Severity, code: &'static str, message: impl Into<String>, span: Span) -> Self {
+        Diagnostic {
+            code,
+            severity,
+            message: message.into(),
+            primary: Label { span, message: String::new() },
+            secondary: Vec::new(),
+            help: None,
+            notes: Vec::new(),
+        }
+    }
+
+    /// Sets the label under the primary span.
+    pub fn with_label(mut self, message: impl Into<String>) -> Self {
+        self.primary.message = message.into();
+        self
+    }
+
+    /// Adds a secondary label.
+    pub fn with_secondary(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.secondary.push(Label { span, message: message.into() });
+        self
+    }
+
+    /// Sets the help line.
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+
+    /// Adds a note.
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    /// True for errors.
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// True if any diagnostic is an error.
+pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
+    diagnostics.iter().any(Diagnostic::is_error)
+}
+
+/// Renders diagnostics as `file:line:col` reports with the source line and the span
+/// underlined. `color` selects ANSI colours (for terminals) or plain text (for snapshots).
+pub fn render(diagnostics: &[Diagnostic], file_name: &str, source: &str, color: bool) -> String {
+    let file = SimpleFile::new(file_name, source);
+    let config = term::Config::default();
+    let mut out = Vec::new();
+    for diagnostic in diagnostics {
+        let mut writer: Box<dyn term::termcolor::WriteColor> = if color {
+            Box::new(term::termcolor::Ansi::new(&mut out))
+        } else {
+            Box::new(term::termcolor::NoColor::new(&mut out))
+        };
+        let rendered = to_codespan(diagnostic, source.len());
+        // Writing into a Vec cannot fail, and a span is clamped to the source above, so an
+        // error here would be a bug in codespan-reporting; fall back to the plain message.
+        if term::emit(&mut writer, &config, &file, &rendered).is_err() {
+            drop(writer);
+            out.extend_from_slice(format!("{}: {}\n", file_name, diagnostic.message).as_bytes());
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn to_codespan(diagnostic: &Diagnostic, source_len: usize) -> cs::Diagnostic<()> {
+    let clamp = |span: Span| {
+        let start = span.start.min(source_len);
+        start..span.end.clamp(start, source_len)
+    };
+    let severity = match diagnostic.severity {
+        Severity::Error => cs::Severity::Error,
+        Severity::Warning => cs::Severity::Warning,
+    };
+    let mut labels = vec![
+        cs::Label::primary((), clamp(diagnostic.primary.span))
+            .with_message(diagnostic.primary.message.clone()),
+    ];
+    labels.extend(diagnostic.secondary.iter().map(|label| {
+        cs::Label::secondary((), clamp(label.span)).with_message(label.message.clone())
+    }));
+    let mut notes: Vec<String> = diagnostic.notes.clone();
+    if let Some(help) = &diagnostic.help {
+        notes.push(format!("help: {help}"));
+    }
+    cs::Diagnostic::new(severity)
+        .with_code(diagnostic.code)
+        .with_message(diagnostic.message.clone())
+        .with_labels(labels)
+        .with_notes(notes)
+}

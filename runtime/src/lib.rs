@@ -1,0 +1,1 @@
+//! `plantc-runtime`: the generic reference simulator that generated code is checked against.

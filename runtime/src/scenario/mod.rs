@@ -1,0 +1,69 @@
+//! Named simulation scenarios: what `plantc simulate MODEL --scenario NAME` runs.
+//!
+//! Each plant kind has its own scenario list (`chain` and `manipulator` submodules); this module
+//! holds the types they share and dispatches on the plant kind.
+
+use crate::trace::{Summary, Trace};
+
+/// A scenario's name and what it does, for `plantc simulate --list`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScenarioInfo {
+    /// Name passed to `--scenario`.
+    pub name: &'static str,
+    /// One line for `--list`.
+    pub description: &'static str,
+    /// Default simulated duration, s.
+    pub duration: f64,
+}
+
+/// Options of one run.
+pub struct RunOptions<'a> {
+    /// Simulated duration, s; the scenario's default when `None`.
+    pub duration: Option<f64>,
+    /// Realistic sensors (encoder quantisation, current noise) instead of ideal ones.
+    pub realistic_sensors: bool,
+    /// Seed of every random source of the run.
+    pub seed: u64,
+    /// Called now and then with the fraction of the run done, for a progress bar.
+    pub progress: Option<&'a dyn Fn(f64)>,
+}
+
+/// One figure to draw from a trace: which columns go on it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlotSpec {
+    /// File name inside the output directory, e.g. `positions.png`.
+    pub file_name: String,
+    /// Figure title.
+    pub title: String,
+    /// Y-axis label with unit.
+    pub y_label: String,
+    /// Trace column names drawn against time.
+    pub series: Vec<String>,
+}
+
+/// What a run produces.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Time series.
+    pub trace: Trace,
+    /// Summary figures.
+    pub summary: Summary,
+    /// Figures to draw.
+    pub plots: Vec<PlotSpec>,
+}
+
+/// Why a scenario could not run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ScenarioError {
+    /// No scenario of that name for this model; carries the known names.
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The names that exist.
+        known: Vec<&'static str>,
+    },
+    /// The model lacks something the scenario needs (e.g. a PID controller).
+    Unsupported(String),
+    /// An option is out of range (e.g. a negative duration).
+    BadOption(String),
+}

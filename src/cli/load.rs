@@ -1,0 +1,1 @@
+//! Reading and compiling a model file for any subcommand.

@@ -1,0 +1,57 @@
+//! Command-line front end: argument parsing and one module per subcommand.
+//!
+//! Invariant: no subcommand panics on user input; every failure is a rendered diagnostic or a
+//! one-line message on stderr and a non-zero exit code.
+
+mod check;
+mod demo;
+mod generate;
+mod inspect;
+mod load;
+mod simulate;
+
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Top-level arguments.
+#[derive(Debug, Parser)]
+#[command(name = "plantc", version, about = "Compile mechanical-plant models into no_std Rust observers and controllers")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Validate a model and report every error and warning.
+    Check(check::Args),
+    /// Print derived facts about a model (modes, parameters, operation counts).
+    Inspect(inspect::Args),
+    /// Run a scenario in the reference simulator and write traces, a summary and plots.
+    Simulate(simulate::Args),
+    /// Generate a no_std Rust crate (or module) from a model.
+    Generate(generate::Args),
+    /// Run the built-in demonstration on the bundled three-inertia chain.
+    Demo(demo::Args),
+}
+
+/// Parses `args` and runs the chosen subcommand.
+pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(error) => {
+            // clap renders usage errors and --help itself; it never panics here.
+            let _ = error.print();
+            return if error.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    match cli.command {
+        Command::Check(args) => check::run(&args),
+        Command::Inspect(args) => inspect::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Generate(args) => generate::run(&args),
+        Command::Demo(args) => demo::run(&args),
+    }
+}
