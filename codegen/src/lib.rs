@@ -30,3 +30,27 @@ pub struct EmitOptions {
     /// so output does not depend on the working directory).
     pub model_path: String,
 }
+
+pub mod chain;
+pub mod manipulator;
+pub mod symbolic;
+
+use plantc_dsl::ir::{Model, Plant};
+use plantc_dsl::{Diagnostic, SourceMap};
+use proc_macro2::TokenStream;
+
+/// Derives and emits the plant-specific items (constants, types, functions) of `model`,
+/// without the file header or crate attributes.
+///
+/// Errors are user errors found while deriving (an unstable discretisation, an unobservable
+/// observer, …), located through `source_map`.
+pub fn emit_items(
+    model: &Model,
+    source_map: &SourceMap,
+    options: &EmitOptions,
+) -> Result<TokenStream, Vec<Diagnostic>> {
+    match &model.plant {
+        Plant::Chain(chain_plant) => chain::emit(model, chain_plant, source_map, options),
+        Plant::Manipulator(arm) => manipulator::emit(model, arm, source_map, options),
+    }
+}

@@ -1,0 +1,1 @@
+//! The symbolic expression engine used to derive manipulator dynamics.
