@@ -6,3 +6,4 @@
 pub mod friction;
 pub mod scenario;
 pub mod trace;
+pub mod manipulator;

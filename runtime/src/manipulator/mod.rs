@@ -1,0 +1,1 @@
+//! Serial-manipulator half of the reference simulator.
