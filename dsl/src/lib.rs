@@ -11,16 +11,26 @@
 //! Invariant: a `Model` is returned only when no error was reported, and then every invariant
 //! documented in [`ir`] holds.
 
+pub mod check;
+pub mod codes;
 pub mod diag;
+pub mod eval;
+pub mod facts;
 pub mod ir;
+pub mod lower;
+pub mod suggest;
+pub mod syntax;
+pub mod units;
 
 use std::collections::BTreeMap;
 
 pub use diag::{Diagnostic, Severity, Span};
 
 /// Where each parameter of a model was written, keyed by the same paths as
-/// [`facts::parameters`] (for example `motor.inertia`, `observers.disturbance`,
-/// `controller.pid.target`, `joint.j2.motor.gear_ratio`).
+/// [`facts::parameters`] (for example `motor.inertia`, `observer.disturbance.bandwidth`,
+/// `controller.pid.target`, `joint.j2.motor.gear_ratio`). Blocks are recorded too, at their
+/// header (`observer.disturbance`, `joint.j2`, `link.l2`), so [`SourceMap::locate`] finds the
+/// enclosing block of a parameter that was defaulted.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct SourceMap {
     spans: BTreeMap<String, Span>,
@@ -61,4 +71,76 @@ pub struct Compiled {
     pub source_map: SourceMap,
     /// Errors and warnings, in source order.
     pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Compiles one model text: parse, evaluate, lower, check.
+///
+/// Never panics, whatever the input; every problem is a diagnostic. The model is present
+/// exactly when no error was reported. Diagnostics are sorted by position (stable, so
+/// diagnostics at the same place keep the order in which they were found).
+pub fn compile(source: &str) -> Compiled {
+    let file = match syntax::parse(source) {
+        Ok(file) => file,
+        Err(diagnostics) => {
+            return Compiled {
+                model: None,
+                source_map: SourceMap::default(),
+                diagnostics,
+            };
+        }
+    };
+    let mut diagnostics = Vec::new();
+    let top = eval::evaluate(&file, &mut diagnostics);
+    let mut context = lower::common::Context {
+        diagnostics,
+        source_map: SourceMap::default(),
+    };
+    context.record("name", file.name_span);
+    let model = lower::lower(&top, &file.name, &mut context);
+    let mut diagnostics = context.diagnostics;
+    diagnostics.sort_by_key(|diagnostic| diagnostic.primary.span.start);
+    let model = if diag::has_errors(&diagnostics) {
+        None
+    } else {
+        model
+    };
+    Compiled {
+        model,
+        source_map: context.source_map,
+        diagnostics,
+    }
+}
+
+/// Compiles a model read as bytes: invalid UTF-8 is reported as a located error.
+///
+/// Returns the text that the diagnostics' spans refer to (the input, or its lossy UTF-8
+/// conversion when it was not valid UTF-8; the bytes before the first invalid sequence are
+/// identical in both, so the error's span is exact).
+pub fn compile_bytes(bytes: &[u8]) -> (String, Compiled) {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => (text.to_owned(), compile(text)),
+        Err(error) => {
+            let text = String::from_utf8_lossy(bytes).into_owned();
+            let start = error.valid_up_to();
+            let end = text[start..]
+                .chars()
+                .next()
+                .map_or(start, |c| start + c.len_utf8());
+            let diagnostic = Diagnostic::error(
+                codes::INVALID_UTF8,
+                "the model file is not valid UTF-8 text",
+                Span::new(start, end),
+            )
+            .with_label(format!("invalid byte sequence at byte {start}"))
+            .with_help("model files are UTF-8 text; is this the right file?");
+            (
+                text,
+                Compiled {
+                    model: None,
+                    source_map: SourceMap::default(),
+                    diagnostics: vec![diagnostic],
+                },
+            )
+        }
+    }
 }

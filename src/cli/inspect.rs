@@ -1,13 +1,358 @@
-//! `plantc inspect`.
+//! `plantc inspect MODEL [--json]`: derived facts a user wants before generating code.
+//!
+//! The report (text, or one JSON object with `--json`) holds the kind, name, degrees of
+//! freedom and sample time; for chains the masses, total inertia (motor included), natural
+//! frequencies in rad/s and Hz with mode shapes; for manipulators the joints with their types
+//! and limits; for both every physical parameter in SI by path ([`plantc_dsl::facts`]).
+//!
+//! JSON keys: `name`, `kind` (`"chain"` | `"manipulator"`), `dof` (chain: masses + 1 for the
+//! motor; manipulator: joints), `sample_time_s`, `parameters`; chains add `masses`,
+//! `total_inertia_kg_m2`, `modes_rad_s`, `modes_hz`, `mode_shapes`; manipulators add `joints`
+//! (`name`, `type`, `limits`: `lower`, `upper`, `velocity`, `effort` or null) and `tool_link`.
+//! Further sections (operation counts of the generated code) extend [`sections`].
 
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+use plantc_dsl::{facts, ir};
+use serde_json::{Map, Value, json};
+
+use super::load::{Loaded, load_model, plant_kind};
 
 /// Arguments of `plantc inspect`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The model file.
+    #[arg(value_name = "MODEL")]
+    pub model: PathBuf,
+    /// Print one JSON object instead of the text report.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Runs `plantc inspect`.
-pub fn run(_args: &Args) -> ExitCode {
-    eprintln!("plantc inspect: not implemented yet");
-    ExitCode::FAILURE
+pub fn run(args: &Args) -> ExitCode {
+    let loaded = match load_model(&args.model) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let report = sections(&loaded);
+    if args.json {
+        match serde_json::to_string_pretty(&Value::Object(report)) {
+            Ok(text) => println!("{text}"),
+            Err(error) => {
+                eprintln!("error: cannot format the report as JSON: {error}");
+                return ExitCode::FAILURE;
+            }
+        }
+    } else {
+        print!("{}", text_report(&loaded, &report));
+    }
+    ExitCode::SUCCESS
+}
+
+/// The report as JSON fields, in the order they are printed.
+pub fn sections(loaded: &Loaded) -> Map<String, Value> {
+    let model = &loaded.model;
+    let mut report = Map::new();
+    report.insert("name".into(), json!(model.name));
+    report.insert("kind".into(), json!(plant_kind(model)));
+    report.insert("sample_time_s".into(), json!(model.sample_time));
+    report.insert(
+        "discretization".into(),
+        json!(match model.discretization {
+            ir::Discretization::Zoh => "zoh",
+            ir::Discretization::Tustin => "tustin",
+        }),
+    );
+    match &model.plant {
+        ir::Plant::Chain(chain) => chain_sections(chain, &mut report),
+        ir::Plant::Manipulator(manipulator) => manipulator_sections(manipulator, &mut report),
+    }
+    // Operation counts of the generated code belong here, computed by the code generator.
+    report.insert("parameters".into(), json!(facts::parameters(model)));
+    report
+}
+
+fn chain_sections(chain: &ir::Chain, report: &mut Map<String, Value>) {
+    let modes = facts::chain_modes(chain);
+    let hertz: Vec<f64> = modes
+        .frequencies_rad_s
+        .iter()
+        .map(|omega| omega / std::f64::consts::TAU)
+        .collect();
+    let mut nodes = vec![chain.actuator.name.clone()];
+    nodes.extend(chain.masses.iter().map(|mass| mass.name.clone()));
+    report.insert("dof".into(), json!(chain.masses.len() + 1));
+    report.insert("actuator".into(), json!(chain.actuator.name));
+    report.insert(
+        "masses".into(),
+        json!(
+            chain
+                .masses
+                .iter()
+                .map(|mass| &mass.name)
+                .collect::<Vec<_>>()
+        ),
+    );
+    report.insert("nodes".into(), json!(nodes));
+    report.insert("output".into(), json!(chain.masses[chain.output.0].name));
+    report.insert(
+        "total_inertia_kg_m2".into(),
+        json!(facts::total_inertia(chain)),
+    );
+    report.insert("modes_rad_s".into(), json!(modes.frequencies_rad_s));
+    report.insert("modes_hz".into(), json!(hertz));
+    report.insert("mode_shapes".into(), json!(modes.shapes));
+}
+
+fn manipulator_sections(manipulator: &ir::Manipulator, report: &mut Map<String, Value>) {
+    report.insert("dof".into(), json!(manipulator.joints.len()));
+    let joints: Vec<Value> = manipulator
+        .joints
+        .iter()
+        .zip(&manipulator.links)
+        .map(|(joint, link)| {
+            let limits = joint.limits.map(|limits| {
+                json!({
+                    "lower": limits.lower,
+                    "upper": limits.upper,
+                    "velocity": limits.velocity,
+                    "effort": limits.effort,
+                })
+            });
+            json!({
+                "name": joint.name,
+                "type": match joint.kind {
+                    ir::JointKind::Revolute => "revolute",
+                    ir::JointKind::Prismatic => "prismatic",
+                },
+                "axis": joint.axis,
+                "link": link.name,
+                "limits": limits,
+            })
+        })
+        .collect();
+    report.insert("joints".into(), Value::Array(joints));
+    report.insert(
+        "tool_link".into(),
+        json!(manipulator.links[manipulator.tool.link.0].name),
+    );
+    report.insert(
+        "total_mass_kg".into(),
+        json!(manipulator.links.iter().map(|link| link.mass).sum::<f64>()),
+    );
+}
+
+fn number(value: &Value) -> f64 {
+    value.as_f64().unwrap_or(f64::NAN)
+}
+
+fn text_report(loaded: &Loaded, report: &Map<String, Value>) -> String {
+    let model = &loaded.model;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} \"{}\" ({})",
+        plant_kind(model),
+        model.name,
+        loaded.path_display
+    );
+    let _ = writeln!(
+        out,
+        "  degrees of freedom: {}",
+        report.get("dof").map_or(0, |dof| dof.as_u64().unwrap_or(0))
+    );
+    let _ = writeln!(
+        out,
+        "  sample time: {} s ({} Hz), discretisation {}",
+        model.sample_time,
+        format_number(1.0 / model.sample_time),
+        report
+            .get("discretization")
+            .and_then(Value::as_str)
+            .unwrap_or("zoh")
+    );
+    match &model.plant {
+        ir::Plant::Chain(chain) => chain_text(chain, report, &mut out),
+        ir::Plant::Manipulator(manipulator) => manipulator_text(manipulator, &mut out),
+    }
+    let _ = writeln!(
+        out,
+        "\nparameters (SI; where written, or the enclosing block for a default):"
+    );
+    let parameters = facts::parameters(model);
+    let width = parameters.keys().map(String::len).max().unwrap_or(0);
+    for (path, value) in &parameters {
+        let span = loaded.source_map.locate(path);
+        let line = loaded
+            .source
+            .get(..span.start)
+            .map_or(1, |before| before.matches('\n').count() + 1);
+        let _ = writeln!(
+            out,
+            "  {path:<width$}  {:<14} line {line}",
+            format_number(*value)
+        );
+    }
+    out
+}
+
+fn chain_text(chain: &ir::Chain, report: &Map<String, Value>, out: &mut String) {
+    let _ = writeln!(out, "\nnodes (from the motor outwards):");
+    let _ = writeln!(
+        out,
+        "  0  {:<12} {} kg*m^2 (actuator)",
+        chain.actuator.name,
+        format_number(chain.actuator.inertia)
+    );
+    for (index, mass) in chain.masses.iter().enumerate() {
+        let marker = if index == chain.output.0 {
+            " (output)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            out,
+            "  {}  {:<12} {} kg*m^2{marker}",
+            index + 1,
+            mass.name,
+            format_number(mass.inertia)
+        );
+    }
+    let total = report.get("total_inertia_kg_m2").map_or(f64::NAN, number);
+    let _ = writeln!(out, "  total inertia: {} kg*m^2", format_number(total));
+    let _ = writeln!(out, "\nmodes (undamped):");
+    let modes = facts::chain_modes(chain);
+    for (index, (frequency, shape)) in modes
+        .frequencies_rad_s
+        .iter()
+        .zip(&modes.shapes)
+        .enumerate()
+    {
+        let shape_text: Vec<String> = shape.iter().map(|value| format!("{value:+.4}")).collect();
+        let _ = writeln!(
+            out,
+            "  {index}  {:>12} rad/s  {:>12} Hz   shape [{}]",
+            format_number(*frequency),
+            format_number(frequency / std::f64::consts::TAU),
+            shape_text.join(", ")
+        );
+    }
+}
+
+fn manipulator_text(manipulator: &ir::Manipulator, out: &mut String) {
+    let _ = writeln!(out, "\njoints (from the base outwards):");
+    for (joint, link) in manipulator.joints.iter().zip(&manipulator.links) {
+        let kind = match joint.kind {
+            ir::JointKind::Revolute => "revolute",
+            ir::JointKind::Prismatic => "prismatic",
+        };
+        let limits = match joint.limits {
+            Some(limits) => {
+                let mut text = format!(
+                    "[{}, {}]",
+                    format_number(limits.lower),
+                    format_number(limits.upper)
+                );
+                if let Some(velocity) = limits.velocity {
+                    let _ = write!(text, ", velocity {}", format_number(velocity));
+                }
+                if let Some(effort) = limits.effort {
+                    let _ = write!(text, ", effort {}", format_number(effort));
+                }
+                text
+            }
+            None => "no limits".to_owned(),
+        };
+        let _ = writeln!(
+            out,
+            "  {:<12} {kind:<9} link {:<12} mass {} kg  limits {limits}",
+            joint.name,
+            link.name,
+            format_number(link.mass)
+        );
+    }
+    let tool_link = &manipulator.links[manipulator.tool.link.0].name;
+    let _ = writeln!(out, "  tool on link {tool_link}");
+}
+
+/// Up to six significant digits, without trailing zeros.
+fn format_number(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let magnitude = value.abs().log10().floor();
+    if !(-4.0..=7.0).contains(&magnitude) {
+        let text = format!("{value:.5e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
+        return format!("{mantissa}e{exponent}");
+    }
+    // `magnitude` is within -4..=7, so the precision is within 0..=9.
+    let decimals = (5.0 - magnitude).max(0.0) as usize;
+    let text = format!("{value:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn report(model: &str) -> Map<String, Value> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models")
+            .join(model);
+        let loaded = super::super::load::load(&path).expect("the model loads");
+        sections(&loaded)
+    }
+
+    #[test]
+    fn chain_report_has_the_documented_keys() {
+        let report = report("three-inertia.plant");
+        assert_eq!(report["kind"], "chain");
+        assert_eq!(report["name"], "three-inertia");
+        assert_eq!(report["dof"], 4);
+        assert_eq!(report["sample_time_s"], 0.001);
+        assert_eq!(report["masses"], json!(["m1", "m2", "m3"]));
+        let modes = report["modes_rad_s"].as_array().expect("modes");
+        assert_eq!(modes.len(), 4);
+        assert_eq!(modes[0], 0.0);
+        assert_eq!(report["mode_shapes"].as_array().map(Vec::len), Some(4));
+        // 209 + 5152.99 + 5152.99 + 6192.707 g*cm^2.
+        let total = report["total_inertia_kg_m2"].as_f64().expect("total");
+        assert!((total - 16707.687e-7).abs() < 1e-15);
+        assert_eq!(report["parameters"]["coupling.motor-m1.stiffness"], 1.458);
+    }
+
+    #[test]
+    fn manipulator_report_has_the_documented_keys() {
+        let report = report("two-link-arm.plant");
+        assert_eq!(report["kind"], "manipulator");
+        assert_eq!(report["dof"], 2);
+        let joints = report["joints"].as_array().expect("joints");
+        assert_eq!(joints[1]["name"], "elbow");
+        assert_eq!(joints[1]["type"], "revolute");
+        assert_eq!(joints[1]["limits"]["velocity"], 6.0);
+        assert_eq!(joints[1]["limits"]["effort"], Value::Null);
+        assert_eq!(report["parameters"]["link.forearm.mass"], 1.0);
+    }
+
+    #[test]
+    fn numbers_are_formatted_compactly() {
+        assert_eq!(format_number(628.3185307), "628.319");
+        assert_eq!(format_number(2.09e-5), "2.09e-5");
+        assert_eq!(format_number(0.001), "0.001");
+        assert_eq!(format_number(1000.0), "1000");
+    }
 }

@@ -17,7 +17,11 @@ use clap::{Parser, Subcommand};
 
 /// Top-level arguments.
 #[derive(Debug, Parser)]
-#[command(name = "plantc", version, about = "Compile mechanical-plant models into no_std Rust observers and controllers")]
+#[command(
+    name = "plantc",
+    version,
+    about = "Compile mechanical-plant models into no_std Rust observers and controllers"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -44,7 +48,11 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Err(error) => {
             // clap renders usage errors and --help itself; it never panics here.
             let _ = error.print();
-            return if error.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if error.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     match cli.command {

@@ -1,0 +1,425 @@
+//! Semantic checks that look at more than one value at a time.
+//!
+//! Single values are range-checked where they are read (see `lower::common`). Here are the
+//! checks across values: friction tables, inertia tensors, what a controller needs, and the
+//! warnings that compare a model with its sample time.
+//!
+//! # Inertia tensor
+//! A rigid body's inertia tensor about its centre of mass is symmetric with principal
+//! moments `λ1, λ2, λ3` (its eigenvalues). Physically `λi = ∫ (rj² + rk²) dm`, so every
+//! `λi ≥ 0` and `λi ≤ λj + λk` (the triangle inequality), with equality only for a body
+//! that is flat in one plane. A body with mass must have `λi > 0`. The tolerance on the
+//! triangle inequality is `1e-9 · (λ1 + λ2 + λ3)`, enough for decimal rounding of a
+//! tensor written by hand and far below any real violation.
+//!
+//! # Warnings and their thresholds
+//! * A disturbance or reaction-torque observer bandwidth `g` with `g·Ts > 0.5`
+//!   ([`BANDWIDTH_FRACTION`]): the first-order filter pole `e^{-g Ts}` is then below 0.61, so
+//!   the filter settles in about two samples and the continuous design, and the
+//!   lag-matching argument of MATH.md §1, no longer describe what the discrete filter does.
+//! * A filtered-derivative bandwidth or a Luenberger pole `p` with `p·Ts > π`: above the
+//!   Nyquist frequency, where the discrete filter cannot follow the continuous one.
+//! * A Coulomb ramp wider than [`COULOMB_RAMP_WARNING`] (1 rad/s or 1 m/s): below that speed
+//!   the ramp acts like a large viscous friction, which is rarely what was measured.
+
+use crate::codes;
+use crate::diag::{Diagnostic, Span};
+use crate::eval::TableRow;
+use crate::ir;
+use crate::lower::common::{Context, pretty};
+
+/// Observer bandwidth times sample time above which a warning is given.
+pub const BANDWIDTH_FRACTION: f64 = 0.5;
+/// Coulomb ramp width above which a warning is given, rad/s (m/s).
+pub const COULOMB_RAMP_WARNING: f64 = 1.0;
+
+/// Validates a friction table read from the model: at least two points, velocities strictly
+/// increasing. Returns it in IR form when valid.
+pub fn friction_table(
+    points: &[(f64, f64)],
+    rows: &[TableRow],
+    table_span: Span,
+    context: &mut Context,
+) -> Option<ir::FrictionTable> {
+    if points.len() < 2 {
+        context.report(
+            Diagnostic::error(
+                codes::BAD_FRICTION_TABLE,
+                format!("a friction table needs at least two points, found {}", points.len()),
+                table_span,
+            )
+            .with_label("too few points to interpolate")
+            .with_help("give at least two `velocity => friction` points, or use `coulomb` and `viscous` instead"),
+        );
+        return None;
+    }
+    let mut valid = true;
+    for index in 1..points.len() {
+        let (previous, current) = (points[index - 1].0, points[index].0);
+        if current == previous {
+            context.report(
+                Diagnostic::error(
+                    codes::BAD_FRICTION_TABLE,
+                    format!("the velocity {} appears twice in the friction table", pretty(current)),
+                    rows[index].velocity_span,
+                )
+                .with_label("repeated velocity")
+                .with_secondary(rows[index - 1].velocity_span, "first given here")
+                .with_help("each velocity may appear once; a jump in friction needs two close but distinct velocities"),
+            );
+            valid = false;
+        } else if current < previous {
+            context.report(
+                Diagnostic::error(
+                    codes::BAD_FRICTION_TABLE,
+                    "the friction table is not sorted by velocity",
+                    rows[index].velocity_span,
+                )
+                .with_label(format!(
+                    "{} comes after the larger {}",
+                    pretty(current),
+                    pretty(previous)
+                ))
+                .with_secondary(rows[index - 1].velocity_span, "previous point")
+                .with_help("list the points from the most negative velocity to the most positive"),
+            );
+            valid = false;
+        }
+    }
+    valid.then(|| ir::FrictionTable {
+        velocity: points.iter().map(|(velocity, _)| *velocity).collect(),
+        torque: points.iter().map(|(_, torque)| *torque).collect(),
+    })
+}
+
+/// Principal moments of a symmetric 3×3 tensor, ascending.
+pub fn principal_moments(tensor: &[[f64; 3]; 3]) -> [f64; 3] {
+    let matrix = nalgebra::Matrix3::from_fn(|row, column| tensor[row][column]);
+    let eigen = nalgebra::SymmetricEigen::new(matrix);
+    let mut moments = [
+        eigen.eigenvalues[0],
+        eigen.eigenvalues[1],
+        eigen.eigenvalues[2],
+    ];
+    moments.sort_by(f64::total_cmp);
+    moments
+}
+
+/// Checks a link's inertia tensor against its mass (see the module docs).
+pub fn inertia_tensor(
+    mass: f64,
+    tensor: &[[f64; 3]; 3],
+    span: Span,
+    mass_span: Span,
+    context: &mut Context,
+) {
+    let moments = principal_moments(tensor);
+    let all_zero = tensor.iter().flatten().all(|value| *value == 0.0);
+    let moments_text = format!(
+        "{}, {}, {} kg*m^2",
+        pretty(moments[0]),
+        pretty(moments[1]),
+        pretty(moments[2])
+    );
+    if mass == 0.0 {
+        if !all_zero {
+            context.report(
+                Diagnostic::error(
+                    codes::INERTIA_NOT_POSITIVE_DEFINITE,
+                    "a massless link must have a zero inertia tensor",
+                    span,
+                )
+                .with_label("non-zero inertia")
+                .with_secondary(mass_span, "the mass is zero")
+                .with_help("give the link its mass, or remove the inertia"),
+            );
+        }
+        return;
+    }
+    if moments[0] <= 0.0 {
+        context.report(
+            Diagnostic::error(codes::INERTIA_NOT_POSITIVE_DEFINITE, "the inertia tensor is not positive definite", span)
+                .with_label(format!("principal moments {moments_text}"))
+                .with_secondary(mass_span, "a link with mass needs positive principal moments")
+                .with_help("check the signs of the products of inertia (ixy, ixz, iyz) and that ixx, iyy, izz are positive"),
+        );
+        return;
+    }
+    let tolerance = 1e-9 * (moments[0] + moments[1] + moments[2]);
+    if moments[2] > moments[0] + moments[1] + tolerance {
+        context.report(
+            Diagnostic::error(codes::INERTIA_TRIANGLE_INEQUALITY, "the principal moments break the triangle inequality", span)
+                .with_label(format!("{} > {} + {}", pretty(moments[2]), pretty(moments[0]), pretty(moments[1])))
+                .with_help(format!(
+                    "no rigid body has these principal moments ({moments_text}): each must be at most the sum of the other two"
+                )),
+        );
+    }
+}
+
+/// A PID needs the disturbance observer and the position observer it estimates with.
+pub fn pid_requirements(
+    estimator: ir::PositionEstimator,
+    observers: &ir::ChainObservers,
+    pid_span: Span,
+    context: &mut Context,
+) {
+    if observers.disturbance.is_none() {
+        context.report(
+            Diagnostic::error(
+                codes::INCONSISTENT,
+                "the PID controller needs a disturbance observer",
+                pid_span,
+            )
+            .with_label("compensates the estimated disturbance")
+            .with_help("add `observer disturbance { bandwidth = ... rad/s; }`"),
+        );
+    }
+    let (missing, example) = match estimator {
+        ir::PositionEstimator::Model if observers.model.is_none() => (
+            Some("model"),
+            "observer model { method = kalman; process_noise = ... N*m; measurement_noise = ... N*m; }",
+        ),
+        ir::PositionEstimator::Recursive if observers.position.is_none() => (
+            Some("position"),
+            "observer position { derivative_bandwidth = ... rad/s; }",
+        ),
+        _ => (None, ""),
+    };
+    if let Some(kind) = missing {
+        let span = context
+            .source_map
+            .get("controller.pid.estimator")
+            .unwrap_or(pid_span);
+        context.report(
+            Diagnostic::error(codes::INCONSISTENT, format!("the PID controller estimates its position with the {kind} observer, which is missing"), span)
+                .with_label(format!("uses `observer {kind}`"))
+                .with_help(format!("add `{example}`")),
+        );
+    }
+}
+
+fn bandwidth_warning(
+    bandwidth: f64,
+    sample_time: f64,
+    limit: f64,
+    path: &str,
+    context: &mut Context,
+) {
+    let product = bandwidth * sample_time;
+    if product <= limit {
+        return;
+    }
+    let span = context.source_map.locate(path);
+    let sample_span = context.source_map.locate("sample_time");
+    context.report(
+        Diagnostic::warning(
+            codes::BANDWIDTH_HIGH,
+            format!(
+                "the bandwidth {} rad/s is high for a sample time of {} s",
+                pretty(bandwidth),
+                pretty(sample_time)
+            ),
+            span,
+        )
+        .with_label(format!("bandwidth * sample_time = {}", pretty(product)))
+        .with_secondary(sample_span, "sample time")
+        .with_note(format!(
+            "plantc warns when bandwidth * sample_time > {}",
+            pretty(limit)
+        ))
+        .with_help(format!(
+            "lower the bandwidth to at most {} rad/s or sample faster",
+            pretty(limit / sample_time)
+        )),
+    );
+}
+
+fn coulomb_warning(
+    friction: &ir::Friction,
+    path: &str,
+    velocity_unit: &str,
+    context: &mut Context,
+) {
+    if friction.coulomb > 0.0 && friction.coulomb_smoothing_velocity > COULOMB_RAMP_WARNING {
+        let span = context.source_map.locate(path);
+        context.report(
+            Diagnostic::warning(
+                codes::COULOMB_RAMP_WIDE,
+                format!(
+                    "the Coulomb ramp is {} {velocity_unit} wide, unusually large",
+                    pretty(friction.coulomb_smoothing_velocity)
+                ),
+                span,
+            )
+            .with_label("Coulomb friction reaches its level only at this speed")
+            .with_help(format!(
+                "below this speed the ramp acts like viscous friction; typical widths are 0.001 to 0.1 {velocity_unit}"
+            )),
+        );
+    }
+}
+
+/// Warnings comparing the model with its sample time, and unusual friction ramps.
+pub fn warnings(model: &ir::Model, context: &mut Context) {
+    let sample_time = model.sample_time;
+    let nyquist = std::f64::consts::PI;
+    match &model.plant {
+        ir::Plant::Chain(chain) => {
+            coulomb_warning(
+                &chain.actuator.friction,
+                &format!("{}.coulomb_smoothing", chain.actuator.name),
+                "rad/s",
+                context,
+            );
+            let observers = &chain.observers;
+            if let Some(observer) = &observers.disturbance {
+                bandwidth_warning(
+                    observer.bandwidth,
+                    sample_time,
+                    BANDWIDTH_FRACTION,
+                    "observer.disturbance.bandwidth",
+                    context,
+                );
+            }
+            if let Some(observer) = &observers.reaction_torque {
+                bandwidth_warning(
+                    observer.bandwidth,
+                    sample_time,
+                    BANDWIDTH_FRACTION,
+                    "observer.reaction_torque.bandwidth",
+                    context,
+                );
+            }
+            if let Some(observer) = &observers.position {
+                bandwidth_warning(
+                    observer.derivative_bandwidth,
+                    sample_time,
+                    nyquist,
+                    "observer.position.derivative_bandwidth",
+                    context,
+                );
+            }
+            if let Some(ir::ModelObserver {
+                method: ir::ModelObserverMethod::Luenberger { poles },
+            }) = &observers.model
+            {
+                for (index, pole) in poles.iter().enumerate() {
+                    bandwidth_warning(
+                        *pole,
+                        sample_time,
+                        nyquist,
+                        &format!("observer.model.poles.{index}"),
+                        context,
+                    );
+                }
+            }
+            if let Some(pid) = &chain.pid {
+                bandwidth_warning(
+                    pid.derivative_bandwidth,
+                    sample_time,
+                    nyquist,
+                    "controller.pid.derivative_bandwidth",
+                    context,
+                );
+            }
+        }
+        ir::Plant::Manipulator(manipulator) => {
+            for joint in &manipulator.joints {
+                coulomb_warning(
+                    &joint.friction,
+                    &format!("joint.{}.friction.coulomb_smoothing", joint.name),
+                    match joint.kind {
+                        ir::JointKind::Revolute => "rad/s",
+                        ir::JointKind::Prismatic => "m/s",
+                    },
+                    context,
+                );
+            }
+            let observers = [
+                (
+                    &manipulator.observers.disturbance,
+                    "observer.disturbance.bandwidth",
+                ),
+                (
+                    &manipulator.observers.reaction_torque,
+                    "observer.reaction_torque.bandwidth",
+                ),
+            ];
+            for (observer, path) in observers {
+                if let Some(observer) = observer {
+                    for (joint, bandwidth) in manipulator.joints.iter().zip(&observer.bandwidth) {
+                        bandwidth_warning(
+                            *bandwidth,
+                            sample_time,
+                            BANDWIDTH_FRACTION,
+                            &format!("{path}.{}", joint.name),
+                            context,
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn errors_for(mass: f64, tensor: [[f64; 3]; 3]) -> Vec<&'static str> {
+        let mut context = Context::default();
+        inertia_tensor(
+            mass,
+            &tensor,
+            Span::new(0, 1),
+            Span::new(0, 1),
+            &mut context,
+        );
+        context
+            .diagnostics
+            .iter()
+            .map(|diagnostic| diagnostic.code)
+            .collect()
+    }
+
+    #[test]
+    fn inertia_tensor_checks() {
+        let diagonal = |a: f64, b: f64, c: f64| [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]];
+        assert!(errors_for(1.0, diagonal(1.0, 1.0, 1.0)).is_empty());
+        // A thin rod: 1e-4 + 0.0417 >= 0.0417.
+        assert!(errors_for(2.0, diagonal(1e-4, 0.0417, 0.0417)).is_empty());
+        // A flat plate sits exactly on the triangle inequality: accepted.
+        assert!(errors_for(1.0, diagonal(1.0, 2.0, 3.0)).is_empty());
+        assert_eq!(
+            errors_for(1.0, diagonal(1.0, 1.0, 3.0)),
+            [codes::INERTIA_TRIANGLE_INEQUALITY]
+        );
+        assert_eq!(
+            errors_for(1.0, diagonal(1.0, -1.0, 1.0)),
+            [codes::INERTIA_NOT_POSITIVE_DEFINITE]
+        );
+        // Positive diagonal but a large product of inertia: eigenvalues 1 ± 2 → one negative.
+        let mut skew = diagonal(1.0, 1.0, 1.0);
+        skew[0][1] = 2.0;
+        skew[1][0] = 2.0;
+        assert_eq!(
+            errors_for(1.0, skew),
+            [codes::INERTIA_NOT_POSITIVE_DEFINITE]
+        );
+        assert!(errors_for(0.0, diagonal(0.0, 0.0, 0.0)).is_empty());
+        assert_eq!(
+            errors_for(0.0, diagonal(1.0, 1.0, 1.0)),
+            [codes::INERTIA_NOT_POSITIVE_DEFINITE]
+        );
+    }
+
+    #[test]
+    fn principal_moments_of_a_rotated_tensor() {
+        // diag(1, 2, 3) rotated 45° about z: [[1.5, -0.5, 0], [-0.5, 1.5, 0], [0, 0, 3]].
+        let moments = principal_moments(&[[1.5, -0.5, 0.0], [-0.5, 1.5, 0.0], [0.0, 0.0, 3.0]]);
+        for (moment, expected) in moments.iter().zip([1.0, 2.0, 3.0]) {
+            assert!((moment - expected).abs() < 1e-12);
+        }
+    }
+}

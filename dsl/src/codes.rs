@@ -1,0 +1,69 @@
+//! The catalogue of diagnostic codes.
+//!
+//! `E0xxx` are errors (the model is rejected), `W0xxx` warnings. Codes are stable: tests and
+//! users may match on them. Hundreds group the phase: `E00xx` syntax and input, `E01xx`
+//! units and values, `E02xx` names and structure, `E03xx` physical validity.
+
+/// The text does not follow the grammar (also: an empty file).
+pub const SYNTAX: &str = "E0001";
+/// Brackets nested deeper than [`crate::syntax::MAX_NESTING_DEPTH`].
+pub const NESTING_TOO_DEEP: &str = "E0002";
+/// The file is not valid UTF-8.
+pub const INVALID_UTF8: &str = "E0003";
+
+/// A unit name that is not in the unit table.
+pub const UNKNOWN_UNIT: &str = "E0101";
+/// A value whose dimension is not the one the property expects.
+pub const WRONG_UNIT: &str = "E0102";
+/// A number that is not finite (overflow to infinity, NaN from arithmetic).
+pub const NOT_FINITE: &str = "E0103";
+/// An operation that needs dimensionless or integer operands (`2^x`, `1 kg + 1 m`).
+pub const INVALID_ARITHMETIC: &str = "E0104";
+/// A list where a single value is expected, a table where a list is, and so on.
+pub const WRONG_SHAPE: &str = "E0105";
+/// A name used in arithmetic that is not a `let` constant.
+pub const UNKNOWN_CONSTANT: &str = "E0106";
+/// A word (`kalman`, `y`, `revolute`) that is not one of the allowed choices.
+pub const UNKNOWN_WORD: &str = "E0107";
+
+/// A property that the block does not have.
+pub const UNKNOWN_PROPERTY: &str = "E0201";
+/// A block that is not allowed here.
+pub const UNKNOWN_BLOCK: &str = "E0202";
+/// Two things with the same name, or the same property twice.
+pub const DUPLICATE: &str = "E0203";
+/// A required property or block is missing.
+pub const MISSING: &str = "E0204";
+/// A reference to a name that does not exist (pid target, output, tool link).
+pub const DANGLING_REFERENCE: &str = "E0205";
+/// A block header with the wrong words (`mass { }` without a name).
+pub const BAD_HEADER: &str = "E0206";
+/// Parts that contradict each other (couplings given both uniformly and per pair, a
+/// controller whose observer is missing, overlapping force and position axes).
+pub const INCONSISTENT: &str = "E0207";
+/// A list with the wrong number of elements.
+pub const WRONG_LENGTH: &str = "E0208";
+
+/// A value that must be positive is zero or negative.
+pub const NOT_POSITIVE: &str = "E0301";
+/// A value that must not be negative is negative.
+pub const NEGATIVE: &str = "E0302";
+/// An inertia tensor that is not positive definite (or not zero for a massless link).
+pub const INERTIA_NOT_POSITIVE_DEFINITE: &str = "E0303";
+/// Principal moments that break the triangle inequality.
+pub const INERTIA_TRIANGLE_INEQUALITY: &str = "E0304";
+/// A friction table that is unsorted, has a repeated velocity or a single point.
+pub const BAD_FRICTION_TABLE: &str = "E0305";
+/// A chain without masses or a manipulator without joints.
+pub const EMPTY_PLANT: &str = "E0306";
+/// A joint axis of zero length.
+pub const ZERO_AXIS: &str = "E0307";
+/// Joint limits with `lower >= upper`.
+pub const BAD_LIMITS: &str = "E0308";
+
+/// An observer or filter bandwidth that the sample time cannot support well.
+pub const BANDWIDTH_HIGH: &str = "W0001";
+/// A Coulomb ramp so wide that friction acts like extra viscous friction.
+pub const COULOMB_RAMP_WIDE: &str = "W0002";
+/// A `let` constant that is never used.
+pub const UNUSED_LET: &str = "W0003";

@@ -1,0 +1,617 @@
+//! Evaluation: the syntax tree in, a tree of blocks whose properties are *values* out.
+//!
+//! Every property expression is evaluated here, with `let` constants, `pi`, units and
+//! dimension-checked arithmetic, so the lowering only ever sees numbers in SI with their
+//! dimension, words, lists and tables. Errors are collected; a property whose expression had
+//! an error becomes [`Value::Invalid`], which the lowering skips silently so that one mistake
+//! is reported once.
+//!
+//! Scoping: a `let` is visible after its definition, in its block and every block nested in
+//! it; an inner `let` may shadow an outer one. A `let` that is never used is a warning.
+//!
+//! Arithmetic rules: `+`/`-` need equal dimensions; `*`/`/` combine dimensions; `a^b` needs a
+//! dimensionless `b`, and an integer `b` when `a` has a dimension. Lists and tables take no
+//! part in arithmetic. A unit after a list applies to every element, which must then be a
+//! plain number.
+
+use crate::codes;
+use crate::diag::{Diagnostic, Span};
+use crate::suggest::did_you_mean;
+use crate::syntax::{self, BracketEntry, Expr, ExprKind, Ident, Item, Operator};
+use crate::units::{self, Dimension, Quantity};
+
+/// An evaluated property value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A number with a dimension, in SI.
+    Scalar(Quantity),
+    /// A bare word: an enum choice (`kalman`) or a reference to a name (`m3`).
+    Word(String),
+    /// `[a, b, c]`.
+    List(Vec<Element>),
+    /// `[v => f, ...]`.
+    Table(Vec<TableRow>),
+    /// The expression had an error, already reported.
+    Invalid,
+}
+
+/// One element of a list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    /// A scalar or a word.
+    pub value: Value,
+    /// Where it was written.
+    pub span: Span,
+}
+
+/// One row of a friction table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableRow {
+    /// The velocity.
+    pub velocity: Quantity,
+    /// The friction at that velocity.
+    pub torque: Quantity,
+    /// Span of the velocity.
+    pub velocity_span: Span,
+    /// Span of the friction value.
+    pub torque_span: Span,
+}
+
+/// An evaluated property.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Property {
+    /// Its name.
+    pub name: Ident,
+    /// Its value.
+    pub value: Value,
+    /// Span of the value expression.
+    pub value_span: Span,
+}
+
+/// An evaluated block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Node {
+    /// The first header word.
+    pub kind: Ident,
+    /// The other header words.
+    pub words: Vec<Ident>,
+    /// Span of the header.
+    pub header_span: Span,
+    /// Properties in source order.
+    pub properties: Vec<Property>,
+    /// Nested blocks in source order.
+    pub blocks: Vec<Node>,
+}
+
+struct LetEntry {
+    name: Ident,
+    value: Value,
+    used: bool,
+}
+
+/// The evaluator's state: the `let` scopes and the diagnostics found so far.
+struct Evaluator<'d> {
+    scopes: Vec<Vec<LetEntry>>,
+    diagnostics: &'d mut Vec<Diagnostic>,
+}
+
+/// Evaluates a parsed file into its top-level [`Node`] (kind = the plant keyword).
+pub fn evaluate(file: &syntax::File, diagnostics: &mut Vec<Diagnostic>) -> Node {
+    let mut evaluator = Evaluator {
+        scopes: Vec::new(),
+        diagnostics,
+    };
+    let header_span = Span::new(file.kind.span.start, file.name_span.end);
+    evaluator.block(file.kind.clone(), Vec::new(), header_span, &file.items)
+}
+
+impl Evaluator<'_> {
+    fn block(&mut self, kind: Ident, words: Vec<Ident>, header_span: Span, items: &[Item]) -> Node {
+        self.scopes.push(Vec::new());
+        let mut node = Node {
+            kind,
+            words,
+            header_span,
+            properties: Vec::new(),
+            blocks: Vec::new(),
+        };
+        for item in items {
+            match item {
+                Item::Let(binding) => {
+                    let value = self.value(&binding.value);
+                    let scope = self.scopes.last_mut();
+                    if let Some(scope) = scope {
+                        if let Some(previous) = scope
+                            .iter()
+                            .find(|entry| entry.name.text == binding.name.text)
+                        {
+                            let diagnostic = Diagnostic::error(
+                                codes::DUPLICATE,
+                                format!(
+                                    "`{}` is defined twice in the same block",
+                                    binding.name.text
+                                ),
+                                binding.name.span,
+                            )
+                            .with_label("defined again here")
+                            .with_secondary(previous.name.span, "first defined here")
+                            .with_help("rename one of the constants");
+                            self.diagnostics.push(diagnostic);
+                        } else {
+                            scope.push(LetEntry {
+                                name: binding.name.clone(),
+                                value,
+                                used: false,
+                            });
+                        }
+                    }
+                }
+                Item::Property(binding) => {
+                    let value = self.value(&binding.value);
+                    node.properties.push(Property {
+                        name: binding.name.clone(),
+                        value,
+                        value_span: binding.value.span,
+                    });
+                }
+                Item::Block(block) => {
+                    let child = self.block(
+                        block.kind.clone(),
+                        block.words.clone(),
+                        block.header_span,
+                        &block.items,
+                    );
+                    node.blocks.push(child);
+                }
+            }
+        }
+        for entry in self.scopes.pop().unwrap_or_default() {
+            if !entry.used {
+                self.diagnostics.push(
+                    Diagnostic::warning(
+                        codes::UNUSED_LET,
+                        format!("the constant `{}` is never used", entry.name.text),
+                        entry.name.span,
+                    )
+                    .with_label("defined here")
+                    .with_help("remove it, or use it in a property"),
+                );
+            }
+        }
+        node
+    }
+
+    fn lookup(&mut self, name: &str) -> Option<Value> {
+        for scope in self.scopes.iter_mut().rev() {
+            if let Some(entry) = scope.iter_mut().rev().find(|entry| entry.name.text == name) {
+                entry.used = true;
+                return Some(entry.value.clone());
+            }
+        }
+        None
+    }
+
+    fn visible_constants(&self) -> Vec<String> {
+        let mut names: Vec<String> = self
+            .scopes
+            .iter()
+            .flatten()
+            .map(|entry| entry.name.text.clone())
+            .collect();
+        names.push("pi".to_owned());
+        names
+    }
+
+    fn error(&mut self, diagnostic: Diagnostic) {
+        self.diagnostics.push(diagnostic);
+    }
+
+    /// Evaluates a property's right-hand side: any value shape.
+    fn value(&mut self, expr: &Expr) -> Value {
+        let value = match &expr.kind {
+            ExprKind::Name(name) => match self.lookup(name) {
+                Some(value) => value,
+                None if name == "pi" => Value::Scalar(Quantity::number(std::f64::consts::PI)),
+                None => Value::Word(name.clone()),
+            },
+            ExprKind::Bracket { entries, unit } => self.bracket(expr.span, entries, unit.as_ref()),
+            _ => match self.scalar(expr) {
+                Some(quantity) => Value::Scalar(quantity),
+                None => Value::Invalid,
+            },
+        };
+        if let Value::Scalar(quantity) = value {
+            if !quantity.value.is_finite() {
+                self.error(not_finite(expr.span, quantity.value));
+                return Value::Invalid;
+            }
+        }
+        value
+    }
+
+    fn bracket(
+        &mut self,
+        span: Span,
+        entries: &[BracketEntry],
+        unit: Option<&syntax::UnitExpr>,
+    ) -> Value {
+        let rows = entries
+            .iter()
+            .filter(|entry| entry.result.is_some())
+            .count();
+        if rows > 0 && rows < entries.len() {
+            self.error(
+                Diagnostic::error(
+                    codes::WRONG_SHAPE,
+                    "a bracket mixes list elements and `=>` table rows",
+                    span,
+                )
+                .with_label("mixed list and table")
+                .with_help(
+                    "a friction table has `velocity => friction` in every row; a list has none",
+                ),
+            );
+            return Value::Invalid;
+        }
+        let unit_quantity = match unit.map(units::evaluate_unit) {
+            None => None,
+            Some(Ok(unit_value)) => Some((
+                Quantity {
+                    value: unit_value.scale(),
+                    dimension: unit_value.dimension,
+                },
+                unit.map_or(span, |unit| unit.span),
+            )),
+            Some(Err((name, name_span))) => {
+                self.error(unknown_unit(&name, name_span));
+                return Value::Invalid;
+            }
+        };
+        if rows > 0 {
+            if let Some((_, unit_span)) = unit_quantity {
+                self.error(
+                    Diagnostic::error(codes::WRONG_SHAPE, "a unit after a friction table is not allowed", unit_span)
+                        .with_label("unit after `]`")
+                        .with_help("give each velocity and friction value its own unit: `[-1 rad/s => -0.2 N*m, ...]`"),
+                );
+                return Value::Invalid;
+            }
+            let mut table = Vec::new();
+            let mut valid = true;
+            for entry in entries {
+                let velocity = self.finite_scalar(&entry.value);
+                let torque = entry
+                    .result
+                    .as_ref()
+                    .and_then(|result| self.finite_scalar(result));
+                match (velocity, torque, &entry.result) {
+                    (Some(velocity), Some(torque), Some(result)) => table.push(TableRow {
+                        velocity,
+                        torque,
+                        velocity_span: entry.value.span,
+                        torque_span: result.span,
+                    }),
+                    _ => valid = false,
+                }
+            }
+            return if valid {
+                Value::Table(table)
+            } else {
+                Value::Invalid
+            };
+        }
+        let mut elements = Vec::new();
+        let mut valid = true;
+        for entry in entries {
+            let element = match &entry.value.kind {
+                ExprKind::Bracket { .. } => {
+                    self.error(
+                        Diagnostic::error(
+                            codes::WRONG_SHAPE,
+                            "lists cannot be nested",
+                            entry.value.span,
+                        )
+                        .with_label("a list inside a list"),
+                    );
+                    Value::Invalid
+                }
+                _ => self.value(&entry.value),
+            };
+            let element = match (element, unit_quantity) {
+                (Value::Scalar(quantity), Some((unit_value, unit_span))) => {
+                    if quantity.dimension.is_dimensionless() {
+                        Value::Scalar(Quantity {
+                            value: quantity.value * unit_value.value,
+                            dimension: unit_value.dimension,
+                        })
+                    } else {
+                        self.error(
+                            Diagnostic::error(
+                                codes::WRONG_UNIT,
+                                "a list element has its own unit and the list has one too",
+                                entry.value.span,
+                            )
+                            .with_label(format!("this is already in {}", quantity.dimension))
+                            .with_secondary(unit_span, "this unit applies to every element")
+                            .with_help(
+                                "write plain numbers inside the brackets when a unit follows them",
+                            ),
+                        );
+                        Value::Invalid
+                    }
+                }
+                (Value::Word(word), Some((_, unit_span))) => {
+                    self.error(
+                        Diagnostic::error(
+                            codes::UNKNOWN_CONSTANT,
+                            format!("`{word}` is not a constant"),
+                            entry.value.span,
+                        )
+                        .with_label("not a number")
+                        .with_secondary(unit_span, "a unit needs numbers")
+                        .with_help(self.constant_help(&word)),
+                    );
+                    Value::Invalid
+                }
+                (element, _) => element,
+            };
+            if element == Value::Invalid {
+                valid = false;
+            }
+            elements.push(Element {
+                value: element,
+                span: entry.value.span,
+            });
+        }
+        if valid {
+            Value::List(elements)
+        } else {
+            Value::Invalid
+        }
+    }
+
+    fn constant_help(&self, word: &str) -> String {
+        match did_you_mean(word, &self.visible_constants()) {
+            Some(suggestion) => format!(
+                "did you mean `{suggestion}`? Constants are defined with `let {word} = ...;` before use"
+            ),
+            None => format!("define it first with `let {word} = ...;`"),
+        }
+    }
+
+    fn finite_scalar(&mut self, expr: &Expr) -> Option<Quantity> {
+        let quantity = self.scalar(expr)?;
+        if quantity.value.is_finite() {
+            Some(quantity)
+        } else {
+            self.error(not_finite(expr.span, quantity.value));
+            None
+        }
+    }
+
+    /// Evaluates an expression that must be a single number.
+    fn scalar(&mut self, expr: &Expr) -> Option<Quantity> {
+        match &expr.kind {
+            ExprKind::Quantity {
+                number,
+                number_span,
+                unit,
+            } => {
+                let unit_value = match unit.as_ref().map(units::evaluate_unit) {
+                    None => None,
+                    Some(Ok(unit_value)) => Some(unit_value),
+                    Some(Err((name, span))) => {
+                        self.error(unknown_unit(&name, span));
+                        return None;
+                    }
+                };
+                let value = match unit_value {
+                    None => number.parse::<f64>().unwrap_or(f64::NAN),
+                    Some(unit_value) => unit_value.apply_to_literal(number),
+                };
+                let dimension =
+                    unit_value.map_or(Dimension::NONE, |unit_value| unit_value.dimension);
+                match value {
+                    value if value.is_finite() => Some(Quantity { value, dimension }),
+                    _ => {
+                        self.error(
+                            Diagnostic::error(
+                                codes::NOT_FINITE,
+                                format!("the number `{number}` is too large to represent"),
+                                *number_span,
+                            )
+                            .with_label("overflows to infinity")
+                            .with_help(
+                                "a 64-bit float holds at most about 1.8e308; check the exponent",
+                            ),
+                        );
+                        None
+                    }
+                }
+            }
+            ExprKind::Name(name) => match self.lookup(name) {
+                Some(Value::Scalar(quantity)) => Some(quantity),
+                Some(Value::Invalid) => None,
+                Some(_) => {
+                    self.error(
+                        Diagnostic::error(
+                            codes::WRONG_SHAPE,
+                            format!("`{name}` is a list or table and cannot be used in arithmetic"),
+                            expr.span,
+                        )
+                        .with_label("not a single number"),
+                    );
+                    None
+                }
+                None if name == "pi" => Some(Quantity::number(std::f64::consts::PI)),
+                None => {
+                    let help = self.constant_help(name);
+                    self.error(
+                        Diagnostic::error(
+                            codes::UNKNOWN_CONSTANT,
+                            format!("`{name}` is not a constant"),
+                            expr.span,
+                        )
+                        .with_label("unknown name in arithmetic")
+                        .with_help(help),
+                    );
+                    None
+                }
+            },
+            ExprKind::Negate(inner) => {
+                let quantity = self.scalar(inner)?;
+                Some(Quantity {
+                    value: -quantity.value,
+                    dimension: quantity.dimension,
+                })
+            }
+            ExprKind::Sum(first, rest) => {
+                let mut total = self.scalar(first);
+                for (operator, operand) in rest {
+                    let right = self.scalar(operand);
+                    total = match (total, right) {
+                        (Some(left), Some(right)) if left.dimension == right.dimension => {
+                            Some(Quantity {
+                                value: if *operator == Operator::Add {
+                                    left.value + right.value
+                                } else {
+                                    left.value - right.value
+                                },
+                                dimension: left.dimension,
+                            })
+                        }
+                        (Some(left), Some(right)) => {
+                            self.error(
+                                Diagnostic::error(
+                                    codes::INVALID_ARITHMETIC,
+                                    "cannot add or subtract values of different dimensions",
+                                    operand.span,
+                                )
+                                .with_label(format!("this is in {}", right.dimension))
+                                .with_secondary(
+                                    first.span,
+                                    format!("the sum so far is in {}", left.dimension),
+                                )
+                                .with_help("check the units of both terms"),
+                            );
+                            None
+                        }
+                        _ => None,
+                    };
+                }
+                total
+            }
+            ExprKind::Product(first, rest) => {
+                let mut total = self.scalar(first);
+                for (operator, operand) in rest {
+                    let right = self.scalar(operand);
+                    total = match (total, right) {
+                        (Some(left), Some(right)) if *operator == Operator::Divide => {
+                            Some(Quantity {
+                                value: left.value / right.value,
+                                dimension: left.dimension.divided_by(right.dimension),
+                            })
+                        }
+                        (Some(left), Some(right)) => Some(Quantity {
+                            value: left.value * right.value,
+                            dimension: left.dimension.times(right.dimension),
+                        }),
+                        _ => None,
+                    };
+                }
+                total
+            }
+            ExprKind::Power(base, exponent) => {
+                let base_value = self.scalar(base);
+                let exponent_value = self.scalar(exponent);
+                let (base_value, exponent_value) = (base_value?, exponent_value?);
+                if !exponent_value.dimension.is_dimensionless() {
+                    self.error(
+                        Diagnostic::error(
+                            codes::INVALID_ARITHMETIC,
+                            "an exponent must be a plain number",
+                            exponent.span,
+                        )
+                        .with_label(format!("this is in {}", exponent_value.dimension)),
+                    );
+                    return None;
+                }
+                if base_value.dimension.is_dimensionless() {
+                    return Some(Quantity::number(
+                        base_value.value.powf(exponent_value.value),
+                    ));
+                }
+                let power = exponent_value.value;
+                if power.fract() != 0.0 || power.abs() > 99.0 {
+                    self.error(
+                        Diagnostic::error(
+                            codes::INVALID_ARITHMETIC,
+                            "a value with a unit can only be raised to a whole power",
+                            exponent.span,
+                        )
+                        .with_label(format!("`{power}` is not a whole number"))
+                        .with_secondary(base.span, format!("this is in {}", base_value.dimension)),
+                    );
+                    return None;
+                }
+                // `power` is a whole number within ±99, so the conversion is exact.
+                let power = power as i32;
+                Some(Quantity {
+                    value: base_value.value.powi(power),
+                    dimension: base_value.dimension.powi(power),
+                })
+            }
+            ExprKind::Bracket { .. } => {
+                self.error(
+                    Diagnostic::error(
+                        codes::WRONG_SHAPE,
+                        "a list cannot be used in arithmetic",
+                        expr.span,
+                    )
+                    .with_label("list in an expression"),
+                );
+                None
+            }
+        }
+    }
+}
+
+fn not_finite(span: Span, value: f64) -> Diagnostic {
+    let what = if value.is_nan() {
+        "not a number (NaN)"
+    } else {
+        "infinite"
+    };
+    Diagnostic::error(codes::NOT_FINITE, format!("this value is {what}"), span)
+        .with_label(format!("evaluates to {value}"))
+        .with_help("check for a division by zero or an overflowing power")
+}
+
+fn unknown_unit(name: &str, span: Span) -> Diagnostic {
+    let help = match did_you_mean(name, &units::unit_names()) {
+        Some(suggestion) => format!("did you mean `{suggestion}`? Units are written without spaces, e.g. `N*m*s/rad`; put spaces around `*` when multiplying by a constant"),
+        None => "known units: g m s min h A K N V J W Ohm Hz cycle rad deg rev rpm, with prefixes p n u µ m c k M G; put spaces around `*` when multiplying by a constant".to_owned(),
+    };
+    Diagnostic::error(codes::UNKNOWN_UNIT, format!("unknown unit `{name}`"), span)
+        .with_label("not a unit")
+        .with_help(help)
+}
+
+/// Returns the dimension of a value for error messages.
+pub fn describe(value: &Value) -> String {
+    match value {
+        Value::Scalar(quantity) => format!("a value in {}", quantity.dimension),
+        Value::Word(word) => format!("the word `{word}`"),
+        Value::List(elements) => format!("a list of {} elements", elements.len()),
+        Value::Table(rows) => format!("a table of {} rows", rows.len()),
+        Value::Invalid => "an invalid value".to_owned(),
+    }
+}
+
+/// The dimension of a scalar value, if it is one.
+pub fn dimension_of(value: &Value) -> Option<Dimension> {
+    match value {
+        Value::Scalar(quantity) => Some(quantity.dimension),
+        _ => None,
+    }
+}

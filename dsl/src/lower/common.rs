@@ -1,0 +1,769 @@
+//! Reading evaluated blocks: the helpers every plant kind's lowering uses.
+//!
+//! A [`Reader`] wraps one evaluated block. The lowering *asks* it for properties and nested
+//! blocks by name, with the unit each property expects and the range it must lie in; the
+//! reader converts, checks, records the value's span in the [`SourceMap`] under
+//! `<path>.<property>`, and reports mistakes. When the lowering is done with a block,
+//! [`Reader::finish`] reports every property and block nobody asked for as unknown, with a
+//! "did you mean" drawn from the names that *were* asked for — so the list of valid names is
+//! the lowering code itself and cannot drift from it.
+//!
+//! Invariant: a value that had an error is replaced by a valid placeholder (the default, or
+//! `1.0` for a required value) so lowering can go on and report further errors; the
+//! diagnostics then contain an error and no model is handed out.
+
+use crate::SourceMap;
+use crate::codes;
+use crate::diag::{Diagnostic, Span};
+use crate::eval::{Element, Node, Property, TableRow, Value, describe};
+use crate::suggest::did_you_mean;
+use crate::units::{Dimension, Expected, expect};
+
+/// Everything a lowering accumulates.
+#[derive(Debug, Default)]
+pub struct Context {
+    /// Errors and warnings.
+    pub diagnostics: Vec<Diagnostic>,
+    /// Spans of every parameter read.
+    pub source_map: SourceMap,
+}
+
+impl Context {
+    /// Records an error or warning.
+    pub fn report(&mut self, diagnostic: Diagnostic) {
+        self.diagnostics.push(diagnostic);
+    }
+
+    /// Records the span of `path`.
+    pub fn record(&mut self, path: &str, span: Span) {
+        self.source_map.insert(path, span);
+    }
+}
+
+/// The range a number must lie in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// Any finite value.
+    Any,
+    /// `>= 0`.
+    NonNegative,
+    /// `> 0`.
+    Positive,
+}
+
+/// Formats a number with about five significant digits, without trailing zeros.
+pub fn pretty(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let magnitude = value.abs().log10().floor();
+    if !(-3.0..=9.0).contains(&magnitude) {
+        let text = format!("{value:.4e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
+        return format!("{mantissa}e{exponent}");
+    }
+    // `magnitude` is within -3..=9, so the precision is within 0..=7.
+    let decimals = (4.0 - magnitude).max(0.0) as usize;
+    let text = format!("{value:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
+/// A friction table as read: SI points, the rows with their spans, the table's span.
+#[derive(Debug, Clone)]
+pub struct ReadTable {
+    /// `(velocity, friction)` in SI.
+    pub points: Vec<(f64, f64)>,
+    /// The rows as written.
+    pub rows: Vec<TableRow>,
+    /// Span of the whole table.
+    pub span: Span,
+}
+
+/// A view of one evaluated block that tracks which parts were read.
+pub struct Reader<'n> {
+    node: &'n Node,
+    path: String,
+    used_properties: Vec<bool>,
+    used_blocks: Vec<bool>,
+    asked_properties: Vec<&'static str>,
+    asked_blocks: Vec<&'static str>,
+}
+
+impl<'n> Reader<'n> {
+    /// Starts reading `node`, whose parameters are recorded under `path` (may be empty).
+    /// Reports properties written twice.
+    pub fn new(node: &'n Node, path: impl Into<String>, context: &mut Context) -> Self {
+        for (index, property) in node.properties.iter().enumerate() {
+            if let Some(first) = node.properties[..index]
+                .iter()
+                .find(|other| other.name.text == property.name.text)
+            {
+                context.report(
+                    Diagnostic::error(
+                        codes::DUPLICATE,
+                        format!("the property `{}` is given twice", property.name.text),
+                        property.name.span,
+                    )
+                    .with_label("given again here")
+                    .with_secondary(first.name.span, "first given here")
+                    .with_help("remove one of them"),
+                );
+            }
+        }
+        Reader {
+            node,
+            path: path.into(),
+            used_properties: vec![false; node.properties.len()],
+            used_blocks: vec![false; node.blocks.len()],
+            asked_properties: Vec::new(),
+            asked_blocks: Vec::new(),
+        }
+    }
+
+    /// The block being read.
+    pub fn node(&self) -> &'n Node {
+        self.node
+    }
+
+    /// The parameter path of `name` in this block.
+    pub fn path_of(&self, name: &str) -> String {
+        if self.path.is_empty() {
+            name.to_owned()
+        } else {
+            format!("{}.{name}", self.path)
+        }
+    }
+
+    /// The property `name`, if written (marks it as read).
+    pub fn property(&mut self, name: &'static str) -> Option<&'n Property> {
+        self.asked_properties.push(name);
+        let mut found = None;
+        for (index, property) in self.node.properties.iter().enumerate() {
+            if property.name.text == name {
+                self.used_properties[index] = true;
+                found = found.or(Some(property));
+            }
+        }
+        found
+    }
+
+    /// True when `name` is written.
+    pub fn has(&mut self, name: &'static str) -> bool {
+        self.property(name).is_some()
+    }
+
+    /// All nested blocks of kind `kind` (marks them as read).
+    pub fn blocks(&mut self, kind: &'static str) -> Vec<&'n Node> {
+        self.asked_blocks.push(kind);
+        let mut found = Vec::new();
+        for (index, block) in self.node.blocks.iter().enumerate() {
+            if block.kind.text == kind {
+                self.used_blocks[index] = true;
+                found.push(block);
+            }
+        }
+        found
+    }
+
+    /// At most one nested block of kind `kind`; reports any repeat.
+    pub fn single_block(&mut self, kind: &'static str, context: &mut Context) -> Option<&'n Node> {
+        let blocks = self.blocks(kind);
+        for extra in blocks.iter().skip(1) {
+            context.report(
+                Diagnostic::error(
+                    codes::DUPLICATE,
+                    format!("`{kind}` is given twice"),
+                    extra.header_span,
+                )
+                .with_label("given again here")
+                .with_secondary(blocks[0].header_span, "first given here")
+                .with_help("merge the two blocks"),
+            );
+        }
+        blocks.first().copied()
+    }
+
+    /// Reports a required property that is missing, at the block header.
+    pub fn missing(&self, name: &str, example: &str, context: &mut Context) {
+        context.report(
+            Diagnostic::error(
+                codes::MISSING,
+                format!(
+                    "`{}` is missing the required property `{name}`",
+                    self.header_text()
+                ),
+                self.node.header_span,
+            )
+            .with_label(format!("`{name}` is required here"))
+            .with_help(format!("add `{name} = {example};` inside the braces")),
+        );
+    }
+
+    /// Reports a required nested block that is missing, at the block header.
+    pub fn missing_block(&self, kind: &str, example: &str, context: &mut Context) {
+        context.report(
+            Diagnostic::error(
+                codes::MISSING,
+                format!("`{}` needs a `{kind}` block", self.header_text()),
+                self.node.header_span,
+            )
+            .with_label(format!("no `{kind}` block in here"))
+            .with_help(format!("add `{example}`")),
+        );
+    }
+
+    /// The header as written, e.g. `joint shoulder revolute`.
+    pub fn header_text(&self) -> String {
+        let mut text = self.node.kind.text.clone();
+        for word in &self.node.words {
+            text.push(' ');
+            text.push_str(&word.text);
+        }
+        text
+    }
+
+    /// A scalar property converted to SI, or `None` when absent or invalid (reported).
+    pub fn optional_scalar(
+        &mut self,
+        name: &'static str,
+        expected: Expected,
+        range: Range,
+        context: &mut Context,
+    ) -> Option<f64> {
+        let property = self.property(name)?;
+        let path = self.path_of(name);
+        let value = scalar_value(
+            property,
+            &property.value,
+            property.value_span,
+            expected,
+            range,
+            context,
+        )?;
+        context.record(&path, property.value_span);
+        Some(value)
+    }
+
+    /// A scalar with a default when absent (or when invalid, after reporting).
+    pub fn scalar_or(
+        &mut self,
+        name: &'static str,
+        expected: Expected,
+        range: Range,
+        default: f64,
+        context: &mut Context,
+    ) -> f64 {
+        self.optional_scalar(name, expected, range, context)
+            .unwrap_or(default)
+    }
+
+    /// A required scalar: reported at the header when absent; `None` when absent or invalid.
+    pub fn required(
+        &mut self,
+        name: &'static str,
+        expected: Expected,
+        range: Range,
+        context: &mut Context,
+    ) -> Option<f64> {
+        if !self
+            .node
+            .properties
+            .iter()
+            .any(|property| property.name.text == name)
+        {
+            self.asked_properties.push(name);
+            self.missing(name, &format!("... {}", expected.spelling), context);
+            return None;
+        }
+        self.optional_scalar(name, expected, range, context)
+    }
+
+    /// A required scalar with `1.0` as placeholder when absent or invalid (reported).
+    pub fn required_scalar(
+        &mut self,
+        name: &'static str,
+        expected: Expected,
+        range: Range,
+        context: &mut Context,
+    ) -> f64 {
+        self.required(name, expected, range, context).unwrap_or(1.0)
+    }
+
+    /// A word property: returns the word and its span; reports non-words.
+    pub fn word(&mut self, name: &'static str, context: &mut Context) -> Option<(String, Span)> {
+        let property = self.property(name)?;
+        context.record(&self.path_of(name), property.value_span);
+        match &property.value {
+            Value::Word(word) => Some((word.clone(), property.value_span)),
+            Value::Invalid => None,
+            other => {
+                context.report(
+                    Diagnostic::error(
+                        codes::WRONG_SHAPE,
+                        format!("`{name}` expects a name, found {}", describe(other)),
+                        property.value_span,
+                    )
+                    .with_label("not a name")
+                    .with_secondary(property.name.span, format!("`{name}` names something")),
+                );
+                None
+            }
+        }
+    }
+
+    /// A word property restricted to `choices`; reports others with a suggestion.
+    pub fn choice(
+        &mut self,
+        name: &'static str,
+        choices: &[&'static str],
+        context: &mut Context,
+    ) -> Option<(&'static str, Span)> {
+        let (word, span) = self.word(name, context)?;
+        if let Some(choice) = choices.iter().find(|choice| **choice == word) {
+            return Some((choice, span));
+        }
+        context.report(unknown_word(&word, span, choices, name));
+        None
+    }
+
+    /// A list (or, when `allow_scalar`, a single value repeated) of scalars in SI with spans.
+    pub fn scalar_list(
+        &mut self,
+        name: &'static str,
+        expected: Expected,
+        range: Range,
+        context: &mut Context,
+    ) -> Option<Vec<(f64, Span)>> {
+        let property = self.property(name)?;
+        context.record(&self.path_of(name), property.value_span);
+        match &property.value {
+            Value::List(elements) => {
+                let mut out = Vec::new();
+                let mut valid = true;
+                for Element { value, span } in elements {
+                    match scalar_value(property, value, *span, expected, range, context) {
+                        Some(number) => out.push((number, *span)),
+                        None => valid = false,
+                    }
+                }
+                valid.then_some(out)
+            }
+            Value::Scalar(_) => scalar_value(
+                property,
+                &property.value,
+                property.value_span,
+                expected,
+                range,
+                context,
+            )
+            .map(|value| vec![(value, property.value_span)]),
+            Value::Invalid => None,
+            other => {
+                context.report(shape_error(
+                    property,
+                    other,
+                    &format!("a list in {}", expected.spelling),
+                ));
+                None
+            }
+        }
+    }
+
+    /// Exactly three scalars, e.g. `xyz = [0, 0, 0.1] m`.
+    pub fn vector3(
+        &mut self,
+        name: &'static str,
+        expected: Expected,
+        context: &mut Context,
+    ) -> Option<([f64; 3], Span)> {
+        let property = self.property(name)?;
+        let elements = match &property.value {
+            Value::List(elements) if elements.len() == 3 => elements,
+            Value::Invalid => return None,
+            Value::List(elements) => {
+                context.report(
+                    Diagnostic::error(
+                        codes::WRONG_LENGTH,
+                        format!("`{name}` needs 3 elements, found {}", elements.len()),
+                        property.value_span,
+                    )
+                    .with_label("not 3 elements")
+                    .with_help(format!("write `{name} = [x, y, z] {}`", expected.spelling)),
+                );
+                return None;
+            }
+            other => {
+                context.report(shape_error(
+                    property,
+                    other,
+                    &format!("a list `[x, y, z] {}`", expected.spelling),
+                ));
+                return None;
+            }
+        };
+        let mut out = [0.0; 3];
+        let mut valid = true;
+        for (slot, element) in out.iter_mut().zip(elements) {
+            match scalar_value(
+                property,
+                &element.value,
+                element.span,
+                expected,
+                Range::Any,
+                context,
+            ) {
+                Some(value) => *slot = value,
+                None => valid = false,
+            }
+        }
+        let path = self.path_of(name);
+        context.record(&path, property.value_span);
+        for axis in ["x", "y", "z"] {
+            context.record(&format!("{path}.{axis}"), property.value_span);
+        }
+        valid.then_some((out, property.value_span))
+    }
+
+    /// `xyz` (m) and URDF `rpy` (angles), both defaulting to zero. Records their spans also
+    /// under the parameter paths of a transform (`<path>.x`, `<path>.roll`, …).
+    pub fn pose(&mut self, context: &mut Context) -> ([f64; 3], [f64; 3]) {
+        let xyz = self.vector3("xyz", expect::LENGTH, context);
+        let rpy = self.vector3("rpy", expect::ANGLE, context);
+        for (names, read) in [(["x", "y", "z"], &xyz), (["roll", "pitch", "yaw"], &rpy)] {
+            if let Some((_, span)) = read {
+                for name in names {
+                    context.record(&self.path_of(name), *span);
+                }
+            }
+        }
+        (
+            xyz.map_or([0.0; 3], |(xyz, _)| xyz),
+            rpy.map_or([0.0; 3], |(rpy, _)| rpy),
+        )
+    }
+
+    /// A friction table with velocities in `velocity` units and values in `torque` units.
+    pub fn table(
+        &mut self,
+        name: &'static str,
+        velocity: Expected,
+        torque: Expected,
+        context: &mut Context,
+    ) -> Option<ReadTable> {
+        let property = self.property(name)?;
+        let rows = match &property.value {
+            Value::Table(rows) => rows,
+            Value::Invalid => return None,
+            other => {
+                context.report(shape_error(
+                    property,
+                    other,
+                    &format!(
+                        "a table `[v {} => f {}, ...]`",
+                        velocity.spelling, torque.spelling
+                    ),
+                ));
+                return None;
+            }
+        };
+        let mut out = Vec::new();
+        let mut valid = true;
+        for row in rows {
+            let velocity_si = scalar_value(
+                property,
+                &Value::Scalar(row.velocity),
+                row.velocity_span,
+                velocity,
+                Range::Any,
+                context,
+            );
+            let friction_si = scalar_value(
+                property,
+                &Value::Scalar(row.torque),
+                row.torque_span,
+                torque,
+                Range::Any,
+                context,
+            );
+            match (velocity_si, friction_si) {
+                (Some(velocity_si), Some(friction_si)) => out.push((velocity_si, friction_si)),
+                _ => valid = false,
+            }
+        }
+        context.record(&self.path_of(name), property.value_span);
+        valid.then(|| ReadTable {
+            points: out,
+            rows: rows.clone(),
+            span: property.value_span,
+        })
+    }
+
+    /// Reports everything in the block nobody asked for.
+    pub fn finish(self, context: &mut Context) {
+        for (property, used) in self.node.properties.iter().zip(&self.used_properties) {
+            if *used {
+                continue;
+            }
+            let mut diagnostic = Diagnostic::error(
+                codes::UNKNOWN_PROPERTY,
+                format!(
+                    "`{}` has no property `{}`",
+                    self.header_text(),
+                    property.name.text
+                ),
+                property.name.span,
+            )
+            .with_label("unknown property");
+            diagnostic = match did_you_mean(&property.name.text, &self.asked_properties) {
+                Some(suggestion) => diagnostic.with_help(format!("did you mean `{suggestion}`?")),
+                None => diagnostic.with_help(listing("properties", &self.asked_properties)),
+            };
+            context.report(diagnostic);
+        }
+        for (block, used) in self.node.blocks.iter().zip(&self.used_blocks) {
+            if *used {
+                continue;
+            }
+            let mut diagnostic = Diagnostic::error(
+                codes::UNKNOWN_BLOCK,
+                format!(
+                    "`{}` has no block kind `{}`",
+                    self.header_text(),
+                    block.kind.text
+                ),
+                block.kind.span,
+            )
+            .with_label("unknown block");
+            diagnostic = match did_you_mean(&block.kind.text, &self.asked_blocks) {
+                Some(suggestion) => diagnostic.with_help(format!("did you mean `{suggestion}`?")),
+                None => diagnostic.with_help(listing("blocks", &self.asked_blocks)),
+            };
+            context.report(diagnostic);
+        }
+    }
+}
+
+fn listing(what: &str, names: &[&str]) -> String {
+    let mut names: Vec<&str> = names.to_vec();
+    names.sort_unstable();
+    names.dedup();
+    if names.is_empty() {
+        format!("no {what} are allowed here")
+    } else {
+        format!("allowed {what} here: {}", names.join(", "))
+    }
+}
+
+/// An error for a word that is not one of `choices`.
+pub fn unknown_word(word: &str, span: Span, choices: &[&str], what: &str) -> Diagnostic {
+    let diagnostic = Diagnostic::error(
+        codes::UNKNOWN_WORD,
+        format!("`{word}` is not a valid {what}"),
+        span,
+    )
+    .with_label("unknown choice");
+    match did_you_mean(word, choices) {
+        Some(suggestion) => diagnostic.with_help(format!(
+            "did you mean `{suggestion}`? Choices: {}",
+            choices.join(", ")
+        )),
+        None => diagnostic.with_help(format!("choices: {}", choices.join(", "))),
+    }
+}
+
+fn shape_error(property: &Property, found: &Value, wanted: &str) -> Diagnostic {
+    Diagnostic::error(
+        codes::WRONG_SHAPE,
+        format!(
+            "`{}` expects {wanted}, found {}",
+            property.name.text,
+            describe(found)
+        ),
+        property.value_span,
+    )
+    .with_label(describe(found))
+    .with_secondary(
+        property.name.span,
+        format!("`{}` expects {wanted}", property.name.text),
+    )
+}
+
+/// Converts one value (a property's or a list element's) to a checked SI number.
+pub fn scalar_value(
+    property: &Property,
+    value: &Value,
+    span: Span,
+    expected: Expected,
+    range: Range,
+    context: &mut Context,
+) -> Option<f64> {
+    let quantity = match value {
+        Value::Scalar(quantity) => *quantity,
+        Value::Invalid => return None,
+        Value::Word(word) => {
+            context.report(
+                Diagnostic::error(
+                    codes::UNKNOWN_CONSTANT,
+                    format!("`{word}` is not a constant"),
+                    span,
+                )
+                .with_label(format!(
+                    "`{}` expects a value in {}",
+                    property.name.text, expected.spelling
+                ))
+                .with_help(format!(
+                    "write a number with a unit, or define `let {word} = ...;` before this block"
+                )),
+            );
+            return None;
+        }
+        other => {
+            context.report(shape_error(
+                property,
+                other,
+                &format!("a single value in {}", expected.spelling),
+            ));
+            return None;
+        }
+    };
+    if quantity.dimension != expected.dimension {
+        context.report(wrong_unit(
+            property,
+            quantity.value,
+            quantity.dimension,
+            span,
+            expected,
+        ));
+        return None;
+    }
+    let value = quantity.value;
+    let problem = match range {
+        Range::Positive if value <= 0.0 => Some(("must be positive", codes::NOT_POSITIVE)),
+        Range::NonNegative if value < 0.0 => Some(("must not be negative", codes::NEGATIVE)),
+        _ => None,
+    };
+    if let Some((requirement, code)) = problem {
+        context.report(
+            Diagnostic::error(
+                code,
+                format!(
+                    "`{}` {requirement}, found {}",
+                    property.name.text,
+                    pretty(value)
+                ),
+                span,
+            )
+            .with_label(format!("{} {} in SI", pretty(value), expected.spelling))
+            .with_secondary(
+                property.name.span,
+                format!("`{}` {requirement}", property.name.text),
+            )
+            .with_help(range_help(&property.name.text, range)),
+        );
+        return None;
+    }
+    Some(value)
+}
+
+fn range_help(name: &str, range: Range) -> String {
+    match (name, range) {
+        ("inertia" | "rotor_inertia" | "nominal_inertia", _) => {
+            "a physical inertia is positive; check the sign and the exponent".to_owned()
+        }
+        ("mass", _) => "a mass is zero (a massless link) or positive; check the sign".to_owned(),
+        ("sample_time", _) => "give the control period, e.g. `sample_time = 1 ms;`".to_owned(),
+        (_, Range::NonNegative) => {
+            format!("`{name}` is a magnitude; write it as zero or a positive value")
+        }
+        _ => format!("give `{name}` a value greater than zero"),
+    }
+}
+
+/// The dimension-mismatch error, with targeted advice for the usual confusions.
+pub fn wrong_unit(
+    property: &Property,
+    si_value: f64,
+    found: Dimension,
+    span: Span,
+    expected: Expected,
+) -> Diagnostic {
+    let name = &property.name.text;
+    let per_second = expect::ANGULAR_RATE.dimension;
+    let hertz = expect::RATE.dimension;
+    let help = if expected.dimension == expect::ROTARY_STIFFNESS.dimension
+        && found == Dimension::mechanical(1, 0, -2, 0)
+    {
+        "this is a translational stiffness (N/m); a rotary coupling needs N*m/rad: multiply by the lever radius squared, e.g. `1.62 kN/m * (30 mm)^2`".to_owned()
+    } else if expected.dimension == expect::ROTARY_DAMPING.dimension
+        && found == Dimension::mechanical(1, 0, -1, 0)
+    {
+        "this is a translational damping (N*s/m); a rotary coupling needs N*m*s/rad: multiply by the lever radius squared, e.g. `0.084 N*s/m * (30 mm)^2`".to_owned()
+    } else if expected.dimension == per_second && found == hertz {
+        let rad_per_second = si_value * std::f64::consts::TAU;
+        format!(
+            "{} Hz = {} rad/s; write {} rad/s or 2*pi*{} rad/s",
+            pretty(si_value),
+            pretty(rad_per_second),
+            pretty(rad_per_second),
+            pretty(si_value)
+        )
+    } else if expected.dimension == Dimension::TIME && (found == hertz || found == per_second) {
+        format!(
+            "`{name}` is a period; a rate of {} Hz is a period of {} s: write `{name} = {} s;` or `sample_rate = {} Hz;`",
+            pretty(si_value),
+            pretty(1.0 / si_value),
+            pretty(1.0 / si_value),
+            pretty(si_value)
+        )
+    } else if expected.dimension == hertz && found == Dimension::TIME {
+        format!(
+            "`{name}` is a rate; for a period of {} s write `sample_time = {} s;`",
+            pretty(si_value),
+            pretty(si_value)
+        )
+    } else {
+        format!(
+            "write `{name}` in {} (SI base units: {})",
+            expected.spelling, expected.dimension
+        )
+    };
+    Diagnostic::error(
+        codes::WRONG_UNIT,
+        format!(
+            "`{name}` expects {}, found a value in {found}",
+            expected.spelling
+        ),
+        span,
+    )
+    .with_label(format!("this is in {found}"))
+    .with_secondary(
+        property.name.span,
+        format!("`{name}` expects {}", expected.spelling),
+    )
+    .with_help(help)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pretty;
+
+    #[test]
+    fn pretty_numbers() {
+        assert_eq!(pretty(628.3185307), "628.32");
+        assert_eq!(pretty(0.001), "0.001");
+        assert_eq!(pretty(100.0), "100");
+        assert_eq!(pretty(-2.5), "-2.5");
+        assert_eq!(pretty(1e-9), "1e-9");
+        assert_eq!(pretty(-2.09e-12), "-2.09e-12");
+        assert_eq!(pretty(123456.0), "123456");
+    }
+}

@@ -1,0 +1,535 @@
+//! Units and dimensions.
+//!
+//! A [`Dimension`] is a vector of integer exponents over the base quantities
+//! (kg, m, s, A, K, cycle). Plane angle is dimensionless (`rad` is 1, `deg` is π/180, `rev`
+//! is 2π, `rpm` is 2π/60 s⁻¹), so `1.62 kN/m * (30 mm)^2` is a valid N·m/rad. A frequency in
+//! `Hz` is `cycle/s`, deliberately *not* dimensionless: `cycle` is its own base so that a
+//! bandwidth written in Hz is caught instead of being silently read as rad/s (1 Hz is 2π rad/s).
+//!
+//! In: unit syntax from [`crate::syntax`]. Out: a [`Quantity`] (SI value and dimension).
+//! Invariant: `Quantity::value` is the value in coherent SI units (kg, m, s, A, K, rad, cycle).
+//!
+//! A unit name is looked up whole first (`min`, `rpm`, `mm` would otherwise be ambiguous),
+//! then as an SI prefix (p n u µ m c k M G) followed by a unit that takes prefixes.
+
+use std::fmt;
+
+use crate::syntax::{Operator, UnitBase, UnitExpr};
+
+/// Integer exponents of kg, m, s, A, K and cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Dimension(pub [i32; 6]);
+
+const BASE_SYMBOLS: [&str; 6] = ["kg", "m", "s", "A", "K", "cycle"];
+
+impl Dimension {
+    /// Dimensionless.
+    pub const NONE: Dimension = Dimension([0; 6]);
+    /// kg.
+    pub const MASS: Dimension = Dimension([1, 0, 0, 0, 0, 0]);
+    /// m.
+    pub const LENGTH: Dimension = Dimension([0, 1, 0, 0, 0, 0]);
+    /// s.
+    pub const TIME: Dimension = Dimension([0, 0, 1, 0, 0, 0]);
+    /// A.
+    pub const CURRENT: Dimension = Dimension([0, 0, 0, 1, 0, 0]);
+    /// K.
+    pub const TEMPERATURE: Dimension = Dimension([0, 0, 0, 0, 1, 0]);
+    /// cycle (of `Hz`).
+    pub const CYCLE: Dimension = Dimension([0, 0, 0, 0, 0, 1]);
+
+    /// The product dimension.
+    pub fn times(self, other: Dimension) -> Dimension {
+        let mut out = self.0;
+        for (slot, add) in out.iter_mut().zip(other.0) {
+            *slot = slot.saturating_add(add);
+        }
+        Dimension(out)
+    }
+
+    /// The quotient dimension.
+    pub fn divided_by(self, other: Dimension) -> Dimension {
+        self.times(other.powi(-1))
+    }
+
+    /// The dimension raised to an integer power.
+    pub fn powi(self, power: i32) -> Dimension {
+        Dimension(self.0.map(|exponent| exponent.saturating_mul(power)))
+    }
+
+    /// True when every exponent is zero.
+    pub fn is_dimensionless(self) -> bool {
+        self == Dimension::NONE
+    }
+
+    /// Builds a dimension from kg, m, s, A exponents.
+    pub const fn mechanical(kg: i32, m: i32, s: i32, ampere: i32) -> Dimension {
+        Dimension([kg, m, s, ampere, 0, 0])
+    }
+}
+
+impl fmt::Display for Dimension {
+    /// Writes `kg*m^2/s^2`, or `1` for dimensionless.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let power = |symbol: &str, exponent: i32| {
+            if exponent == 1 {
+                symbol.to_owned()
+            } else {
+                format!("{symbol}^{exponent}")
+            }
+        };
+        let numerator: Vec<String> = BASE_SYMBOLS
+            .iter()
+            .zip(self.0)
+            .filter(|(_, exponent)| *exponent > 0)
+            .map(|(symbol, exponent)| power(symbol, exponent))
+            .collect();
+        let denominator: Vec<String> = BASE_SYMBOLS
+            .iter()
+            .zip(self.0)
+            .filter(|(_, exponent)| *exponent < 0)
+            .map(|(symbol, exponent)| power(symbol, -exponent))
+            .collect();
+        let top = if numerator.is_empty() {
+            "1".to_owned()
+        } else {
+            numerator.join("*")
+        };
+        match denominator.len() {
+            0 => write!(f, "{top}"),
+            1 => write!(f, "{top}/{}", denominator[0]),
+            _ => write!(f, "{top}/({})", denominator.join("*")),
+        }
+    }
+}
+
+/// A value in SI with its dimension.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantity {
+    /// SI value.
+    pub value: f64,
+    /// Dimension.
+    pub dimension: Dimension,
+}
+
+impl Quantity {
+    /// A dimensionless number.
+    pub fn number(value: f64) -> Quantity {
+        Quantity {
+            value,
+            dimension: Dimension::NONE,
+        }
+    }
+}
+
+struct UnitDefinition {
+    name: &'static str,
+    decimal_exponent: i32,
+    factor: f64,
+    dimension: Dimension,
+    takes_prefix: bool,
+}
+
+const fn unit(
+    name: &'static str,
+    decimal_exponent: i32,
+    factor: f64,
+    dimension: Dimension,
+    takes_prefix: bool,
+) -> UnitDefinition {
+    UnitDefinition {
+        name,
+        decimal_exponent,
+        factor,
+        dimension,
+        takes_prefix,
+    }
+}
+
+const NEWTON: Dimension = Dimension::mechanical(1, 1, -2, 0);
+const VOLT: Dimension = Dimension::mechanical(1, 2, -3, -1);
+const JOULE: Dimension = Dimension::mechanical(1, 2, -2, 0);
+const WATT: Dimension = Dimension::mechanical(1, 2, -3, 0);
+const OHM: Dimension = Dimension::mechanical(1, 2, -3, -2);
+const PER_SECOND: Dimension = Dimension::mechanical(0, 0, -1, 0);
+const HERTZ: Dimension = Dimension([0, 0, -1, 0, 0, 1]);
+
+const UNITS: &[UnitDefinition] = &[
+    unit("g", -3, 1.0, Dimension::MASS, true),
+    unit("t", 3, 1.0, Dimension::MASS, false),
+    unit("m", 0, 1.0, Dimension::LENGTH, true),
+    unit("s", 0, 1.0, Dimension::TIME, true),
+    unit("min", 0, 60.0, Dimension::TIME, false),
+    unit("h", 0, 3600.0, Dimension::TIME, false),
+    unit("A", 0, 1.0, Dimension::CURRENT, true),
+    unit("K", 0, 1.0, Dimension::TEMPERATURE, false),
+    unit("N", 0, 1.0, NEWTON, true),
+    unit("V", 0, 1.0, VOLT, true),
+    unit("J", 0, 1.0, JOULE, true),
+    unit("W", 0, 1.0, WATT, true),
+    unit("Ohm", 0, 1.0, OHM, true),
+    unit("Ω", 0, 1.0, OHM, true),
+    unit("Hz", 0, 1.0, HERTZ, true),
+    unit("cycle", 0, 1.0, Dimension::CYCLE, false),
+    unit("rad", 0, 1.0, Dimension::NONE, true),
+    unit(
+        "deg",
+        0,
+        std::f64::consts::PI / 180.0,
+        Dimension::NONE,
+        false,
+    ),
+    unit("rev", 0, std::f64::consts::TAU, Dimension::NONE, false),
+    unit("rpm", 0, std::f64::consts::TAU / 60.0, PER_SECOND, false),
+];
+
+const PREFIXES: &[(&str, i32)] = &[
+    ("p", -12),
+    ("n", -9),
+    ("u", -6),
+    ("µ", -6),
+    ("μ", -6),
+    ("m", -3),
+    ("c", -2),
+    ("k", 3),
+    ("M", 6),
+    ("G", 9),
+];
+
+/// The SI value of a unit, kept as `factor · 10^decimal_exponent` so that decimal prefixes
+/// are applied exactly: `209 g*cm^2` becomes the literal `209e-7`, correctly rounded, instead
+/// of `209 · 1e-3 · 1e-2 · 1e-2` with three roundings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitValue {
+    /// Power of ten from prefixes and decimal units.
+    pub decimal_exponent: i32,
+    /// The remaining, non-decimal factor (π/180 for `deg`, 60 for `min`, else 1).
+    pub factor: f64,
+    /// Dimension.
+    pub dimension: Dimension,
+}
+
+impl UnitValue {
+    const ONE: UnitValue = UnitValue {
+        decimal_exponent: 0,
+        factor: 1.0,
+        dimension: Dimension::NONE,
+    };
+
+    fn powi(self, power: i32) -> UnitValue {
+        UnitValue {
+            decimal_exponent: self.decimal_exponent.saturating_mul(power),
+            factor: self.factor.powi(power),
+            dimension: self.dimension.powi(power),
+        }
+    }
+
+    fn times(self, other: UnitValue) -> UnitValue {
+        UnitValue {
+            decimal_exponent: self.decimal_exponent.saturating_add(other.decimal_exponent),
+            factor: self.factor * other.factor,
+            dimension: self.dimension.times(other.dimension),
+        }
+    }
+
+    /// The unit's value in SI as one number.
+    pub fn scale(self) -> f64 {
+        self.factor * 10f64.powi(self.decimal_exponent)
+    }
+
+    /// `literal unit` in SI: the decimal exponent is folded into the literal before it is
+    /// parsed, so the result is the correctly rounded decimal times the non-decimal factor.
+    pub fn apply_to_literal(self, literal: &str) -> f64 {
+        let (mantissa, exponent) = match literal.find(['e', 'E']) {
+            Some(index) => (
+                &literal[..index],
+                literal[index + 1..].parse::<i32>().unwrap_or(i32::MAX),
+            ),
+            None => (literal, 0),
+        };
+        let mantissa = if mantissa.ends_with('.') {
+            format!("{mantissa}0")
+        } else {
+            mantissa.to_owned()
+        };
+        let mantissa = if mantissa.starts_with('.') {
+            format!("0{mantissa}")
+        } else {
+            mantissa
+        };
+        let exponent = exponent.saturating_add(self.decimal_exponent);
+        let decimal: f64 = format!("{mantissa}e{exponent}").parse().unwrap_or(f64::NAN);
+        if self.factor == 1.0 {
+            decimal
+        } else {
+            decimal * self.factor
+        }
+    }
+}
+
+/// Looks up one (possibly prefixed) unit name.
+pub fn lookup_unit(name: &str) -> Option<UnitValue> {
+    let value = |definition: &UnitDefinition, prefix: i32| UnitValue {
+        decimal_exponent: definition.decimal_exponent + prefix,
+        factor: definition.factor,
+        dimension: definition.dimension,
+    };
+    if let Some(definition) = UNITS.iter().find(|definition| definition.name == name) {
+        return Some(value(definition, 0));
+    }
+    PREFIXES.iter().find_map(|(prefix, exponent)| {
+        let rest = name.strip_prefix(prefix)?;
+        let definition = UNITS
+            .iter()
+            .find(|definition| definition.name == rest && definition.takes_prefix)?;
+        Some(value(definition, *exponent))
+    })
+}
+
+/// All unit names without prefixes, for "did you mean" suggestions.
+pub fn unit_names() -> Vec<String> {
+    // The common prefixed units come first so that ties in edit distance favour them.
+    const COMMON: &[&str] = &[
+        "mm", "cm", "km", "kg", "mg", "ms", "us", "mN", "kN", "mA", "kHz", "mrad", "mV",
+    ];
+    let mut names: Vec<String> = COMMON.iter().map(|name| (*name).to_owned()).collect();
+    names.extend(UNITS.iter().map(|definition| definition.name.to_owned()));
+    for (prefix, _) in PREFIXES.iter().filter(|(prefix, _)| prefix.is_ascii()) {
+        for definition in UNITS.iter().filter(|definition| definition.takes_prefix) {
+            names.push(format!("{prefix}{}", definition.name));
+        }
+    }
+    names
+}
+
+/// The value of one unit (so `30 mm` is `30` scaled by `evaluate_unit(mm)`), or the first
+/// unit name that is unknown, with its span.
+pub fn evaluate_unit(unit: &UnitExpr) -> Result<UnitValue, (String, crate::diag::Span)> {
+    let mut total = UnitValue::ONE;
+    for (operator, factor) in &unit.factors {
+        let base = match &factor.base {
+            UnitBase::One => UnitValue::ONE,
+            UnitBase::Name(name) => lookup_unit(name).ok_or_else(|| (name.clone(), factor.span))?,
+            UnitBase::Group(inner) => evaluate_unit(inner)?,
+        };
+        let raised = base.powi(factor.power);
+        total = match operator {
+            Operator::Divide => total.times(raised.powi(-1)),
+            _ => total.times(raised),
+        };
+    }
+    Ok(total)
+}
+
+/// What a property expects: a dimension and how to write it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Expected {
+    /// The dimension.
+    pub dimension: Dimension,
+    /// The unit a user would write, e.g. `N*m/rad`.
+    pub spelling: &'static str,
+}
+
+/// The expectations used by the lowering.
+pub mod expect {
+    use super::{Dimension, Expected, NEWTON};
+
+    const fn e(dimension: Dimension, spelling: &'static str) -> Expected {
+        Expected {
+            dimension,
+            spelling,
+        }
+    }
+    /// Plain number.
+    pub const NUMBER: Expected = e(Dimension::NONE, "no unit");
+    /// Angle.
+    pub const ANGLE: Expected = e(Dimension::NONE, "rad or deg");
+    /// Time.
+    pub const TIME: Expected = e(Dimension::TIME, "s");
+    /// Frequency in Hz (a rate, for `sample_rate`).
+    pub const RATE: Expected = e(super::HERTZ, "Hz");
+    /// Angular frequency / bandwidth.
+    pub const ANGULAR_RATE: Expected = e(super::PER_SECOND, "rad/s");
+    /// Rotary inertia.
+    pub const ROTARY_INERTIA: Expected = e(Dimension::mechanical(1, 2, 0, 0), "kg*m^2");
+    /// Mass.
+    pub const MASS: Expected = e(Dimension::MASS, "kg");
+    /// Length.
+    pub const LENGTH: Expected = e(Dimension::LENGTH, "m");
+    /// Torque.
+    pub const TORQUE: Expected = e(Dimension::mechanical(1, 2, -2, 0), "N*m");
+    /// Force.
+    pub const FORCE: Expected = e(NEWTON, "N");
+    /// Torque constant.
+    pub const TORQUE_CONSTANT: Expected = e(Dimension::mechanical(1, 2, -2, -1), "N*m/A");
+    /// Force constant of a linear motor.
+    pub const FORCE_CONSTANT: Expected = e(Dimension::mechanical(1, 1, -2, -1), "N/A");
+    /// Back-EMF constant.
+    pub const BACK_EMF: Expected = e(Dimension::mechanical(1, 2, -2, -1), "V*s/rad");
+    /// Speed constant (reciprocal of the back-EMF constant).
+    pub const SPEED_CONSTANT: Expected = e(Dimension::mechanical(-1, -2, 2, 1), "rpm/V");
+    /// Rotary viscous friction / damping.
+    pub const ROTARY_DAMPING: Expected = e(Dimension::mechanical(1, 2, -1, 0), "N*m*s/rad");
+    /// Linear viscous friction / damping.
+    pub const LINEAR_DAMPING: Expected = e(Dimension::mechanical(1, 0, -1, 0), "N*s/m");
+    /// Rotary stiffness.
+    pub const ROTARY_STIFFNESS: Expected = e(Dimension::mechanical(1, 2, -2, 0), "N*m/rad");
+    /// Linear velocity.
+    pub const VELOCITY: Expected = e(Dimension::mechanical(0, 1, -1, 0), "m/s");
+    /// Acceleration.
+    pub const ACCELERATION: Expected = e(Dimension::mechanical(0, 1, -2, 0), "m/s^2");
+    /// Current.
+    pub const CURRENT: Expected = e(Dimension::CURRENT, "A");
+    /// PID proportional gain.
+    pub const PID_KP: Expected = e(Dimension::CURRENT, "A/rad");
+    /// PID integral gain.
+    pub const PID_KI: Expected = e(Dimension::mechanical(0, 0, -1, 1), "A/(rad*s)");
+    /// PID derivative gain.
+    pub const PID_KD: Expected = e(Dimension::mechanical(0, 0, 1, 1), "A*s/rad");
+    /// Position gain.
+    pub const PER_SECOND_SQUARED: Expected = e(Dimension::mechanical(0, 0, -2, 0), "1/s^2");
+    /// Velocity gain.
+    pub const PER_SECOND: Expected = e(Dimension::mechanical(0, 0, -1, 0), "1/s");
+    /// Force gain.
+    pub const FORCE_GAIN: Expected = e(Dimension::mechanical(-1, 0, 0, 0), "m/(s^2*N)");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::syntax::{Item, parse};
+    use approx::assert_relative_eq;
+
+    /// Evaluates `1 <unit>` through the real parser and returns it in SI.
+    fn si(unit_text: &str) -> Quantity {
+        let source = format!("chain \"t\" {{ x = 1 {unit_text}; }}");
+        let file = parse(&source).expect("parses");
+        let Item::Property(binding) = &file.items[0] else {
+            panic!()
+        };
+        let crate::syntax::ExprKind::Quantity {
+            unit: Some(unit), ..
+        } = &binding.value.kind
+        else {
+            panic!("no unit in {unit_text}")
+        };
+        let value = evaluate_unit(unit).unwrap_or_else(|(name, _)| panic!("unknown unit {name}"));
+        Quantity {
+            value: value.apply_to_literal("1"),
+            dimension: value.dimension,
+        }
+    }
+
+    fn check(unit_text: &str, expected_si: f64, expected: Dimension) {
+        let quantity = si(unit_text);
+        assert_relative_eq!(quantity.value, expected_si, max_relative = 1e-12);
+        assert_eq!(
+            quantity.dimension, expected,
+            "{unit_text}: {}",
+            quantity.dimension
+        );
+    }
+
+    #[test]
+    fn compound_units_against_hand_computed_si() {
+        // 1 g*cm^2 = 1e-3 kg * (1e-2 m)^2 = 1e-7 kg*m^2.
+        check("g*cm^2", 1e-7, expect::ROTARY_INERTIA.dimension);
+        // 1 mN*m/A = 1e-3 N*m/A.
+        check("mN*m/A", 1e-3, expect::TORQUE_CONSTANT.dimension);
+        // 1 rpm/V = (2*pi/60) rad/s per V = 0.10471975511965977 (rad/s)/V.
+        check(
+            "rpm/V",
+            std::f64::consts::TAU / 60.0,
+            expect::SPEED_CONSTANT.dimension,
+        );
+        check("rad/s", 1.0, expect::ANGULAR_RATE.dimension);
+        check("deg", std::f64::consts::PI / 180.0, Dimension::NONE);
+        check("ms", 1e-3, Dimension::TIME);
+        check("us", 1e-6, Dimension::TIME);
+        check("µs", 1e-6, Dimension::TIME);
+        check("Hz", 1.0, expect::RATE.dimension);
+        check("kHz", 1e3, expect::RATE.dimension);
+        check("kN/m", 1e3, Dimension::mechanical(1, 0, -2, 0));
+        check("N*m*s/rad", 1.0, expect::ROTARY_DAMPING.dimension);
+        check("A/(rad*s)", 1.0, expect::PID_KI.dimension);
+        check("1/s^2", 1.0, expect::PER_SECOND_SQUARED.dimension);
+        check("m/(s^2*N)", 1.0, expect::FORCE_GAIN.dimension);
+        check("V*s/rad", 1.0, expect::BACK_EMF.dimension);
+        check("kg", 1.0, Dimension::MASS);
+        check("mm", 1e-3, Dimension::LENGTH);
+        check("min", 60.0, Dimension::TIME);
+        check("rev", std::f64::consts::TAU, Dimension::NONE);
+        check("s^-1", 1.0, expect::PER_SECOND.dimension);
+        check("GN", 1e9, NEWTON);
+    }
+
+    #[test]
+    fn decimal_prefixes_are_applied_exactly() {
+        let gram_square_centimetre = lookup_unit("g")
+            .expect("g")
+            .times(lookup_unit("cm").expect("cm").powi(2));
+        // 209 g*cm^2 is the decimal 209e-7, correctly rounded (plain multiplication is not).
+        assert_eq!(gram_square_centimetre.apply_to_literal("209"), 209e-7);
+        assert_eq!(
+            gram_square_centimetre.apply_to_literal("5152.99"),
+            5152.99e-7
+        );
+        assert_eq!(
+            lookup_unit("mN").expect("mN").apply_to_literal("40.6"),
+            0.0406
+        );
+        assert_eq!(
+            lookup_unit("ms").expect("ms").apply_to_literal("2e-6"),
+            2e-9
+        );
+        assert_eq!(
+            lookup_unit("ms").expect("ms").apply_to_literal(".5"),
+            0.5e-3
+        );
+        assert_eq!(lookup_unit("ms").expect("ms").apply_to_literal("2."), 2e-3);
+        assert_eq!(
+            lookup_unit("deg").expect("deg").apply_to_literal("180"),
+            std::f64::consts::PI
+        );
+        assert!(
+            lookup_unit("m")
+                .expect("m")
+                .apply_to_literal("1e400")
+                .is_infinite()
+        );
+    }
+
+    #[test]
+    fn unknown_units_are_reported_with_their_name() {
+        let source = "chain \"t\" { x = 1 N*furlong; }";
+        let file = parse(source).expect("parses");
+        let Item::Property(binding) = &file.items[0] else {
+            panic!()
+        };
+        let crate::syntax::ExprKind::Quantity {
+            unit: Some(unit), ..
+        } = &binding.value.kind
+        else {
+            panic!()
+        };
+        let (name, span) = evaluate_unit(unit).expect_err("unknown");
+        assert_eq!(name, "furlong");
+        assert_eq!(&source[span.range()], "furlong");
+        // Units that take no prefix are not found with one.
+        assert!(lookup_unit("kdeg").is_none());
+        assert!(lookup_unit("krpm").is_none());
+    }
+
+    #[test]
+    fn dimensions_display_in_si_base_units() {
+        assert_eq!(Dimension::mechanical(1, 2, -2, 0).to_string(), "kg*m^2/s^2");
+        assert_eq!(Dimension::mechanical(0, 0, -1, 1).to_string(), "A/s");
+        assert_eq!(Dimension::mechanical(-1, 0, 0, 0).to_string(), "1/kg");
+        assert_eq!(
+            Dimension::mechanical(1, 2, -3, -1).to_string(),
+            "kg*m^2/(s^3*A)"
+        );
+        assert_eq!(Dimension::NONE.to_string(), "1");
+        assert_eq!(HERTZ.to_string(), "cycle/s");
+    }
+}

@@ -1,0 +1,400 @@
+//! Semantic checks and warnings, through small `check(source) -> codes` helpers.
+
+use plantc_dsl::{codes, compile, ir};
+
+/// A minimal valid chain with `extra` inserted at the end of the top-level block.
+fn chain_with(extra: &str) -> String {
+    format!(
+        "chain \"t\" {{
+            sample_time = 1 ms;
+            actuator motor {{ inertia = 2e-5 kg*m^2; torque_constant = 0.04 N*m/A; }}
+            mass m1 {{ inertia = 5e-4 kg*m^2; }}
+            mass m2 {{ inertia = 5e-4 kg*m^2; }}
+            coupling uniform {{ stiffness = 1.5 N*m/rad; }}
+            {extra}
+        }}"
+    )
+}
+
+/// A minimal valid one-joint manipulator with `joint_extra` inside the joint and `extra` at
+/// the end of the top-level block.
+fn arm_with(joint_extra: &str, extra: &str) -> String {
+    format!(
+        "manipulator \"t\" {{
+            sample_time = 1 ms;
+            gravity = [0, 0, -9.81] m/s^2;
+            joint j1 revolute {{
+                motor {{ rotor_inertia = 0.01 kg*m^2; torque_constant = 1 N*m/A; }}
+                link l1 {{ mass = 1 kg; inertia {{ ixx = 0.01 kg*m^2; iyy = 0.01 kg*m^2; izz = 0.01 kg*m^2; }} }}
+                {joint_extra}
+            }}
+            {extra}
+        }}"
+    )
+}
+
+/// The codes of all diagnostics, in source order.
+fn check(source: &str) -> Vec<&'static str> {
+    compile(source)
+        .diagnostics
+        .iter()
+        .map(|diagnostic| diagnostic.code)
+        .collect()
+}
+
+fn model(source: &str) -> ir::Model {
+    let compiled = compile(source);
+    let rendered = plantc_dsl::diag::render(&compiled.diagnostics, "t.plant", source, false);
+    compiled.model.unwrap_or_else(|| panic!("{rendered}"))
+}
+
+#[test]
+fn the_minimal_models_are_valid() {
+    assert_eq!(check(&chain_with("")), Vec::<&str>::new());
+    assert_eq!(check(&arm_with("", "")), Vec::<&str>::new());
+}
+
+#[test]
+fn warnings_do_not_reject_the_model() {
+    // g * Ts = 600 * 1e-3 = 0.6 > 0.5.
+    let source = chain_with("observer disturbance { bandwidth = 600 rad/s; }");
+    assert_eq!(check(&source), [codes::BANDWIDTH_HIGH]);
+    assert!(compile(&source).model.is_some());
+    assert_eq!(
+        check(&chain_with(
+            "observer disturbance { bandwidth = 500 rad/s; }"
+        )),
+        Vec::<&str>::new()
+    );
+    let ramp = chain_with("").replace(
+        "torque_constant = 0.04 N*m/A;",
+        "torque_constant = 0.04 N*m/A; coulomb = 1 mN*m; coulomb_smoothing = 2 rad/s;",
+    );
+    assert_eq!(check(&ramp), [codes::COULOMB_RAMP_WIDE]);
+    assert_eq!(
+        check(&chain_with("let unused = 3 mm;")),
+        [codes::UNUSED_LET]
+    );
+}
+
+#[test]
+fn every_error_is_reported_in_one_run() {
+    let source = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/fail/several-errors.plant"
+    ))
+    .expect("file");
+    let found = check(&source);
+    let expected = [
+        codes::NOT_POSITIVE,
+        codes::NOT_POSITIVE,
+        codes::WRONG_UNIT,
+        codes::UNKNOWN_PROPERTY,
+        codes::DUPLICATE,
+        codes::MISSING,
+        codes::WRONG_UNIT,
+        codes::WRONG_UNIT,
+        codes::INCONSISTENT,
+        codes::DANGLING_REFERENCE,
+    ];
+    assert_eq!(found, expected);
+}
+
+#[test]
+fn unit_errors_carry_the_value_and_the_field() {
+    let compiled = compile(&chain_with("observer disturbance { bandwidth = 100 Hz; }"));
+    let diagnostic = &compiled.diagnostics[0];
+    assert_eq!(diagnostic.code, codes::WRONG_UNIT);
+    assert_eq!(
+        diagnostic.secondary.len(),
+        1,
+        "the field that expects the unit is labelled"
+    );
+    assert_eq!(
+        diagnostic.help.as_deref(),
+        Some("100 Hz = 628.32 rad/s; write 628.32 rad/s or 2*pi*100 rad/s")
+    );
+}
+
+#[test]
+fn actuator_checks() {
+    let both = chain_with("").replace(
+        "torque_constant = 0.04 N*m/A;",
+        "torque_constant = 0.04 N*m/A; back_emf = 0.04 V*s/rad; speed_constant = 235 rpm/V;",
+    );
+    assert_eq!(check(&both), [codes::INCONSISTENT]);
+    let second = chain_with("actuator other { inertia = 1 kg*m^2; torque_constant = 1 N*m/A; }");
+    assert_eq!(check(&second), [codes::DUPLICATE]);
+    let speed = chain_with("").replace(
+        "torque_constant = 0.04 N*m/A;",
+        "torque_constant = 0.04 N*m/A; speed_constant = 235 rpm/V;",
+    );
+    let ir::Plant::Chain(chain) = model(&speed).plant else {
+        panic!()
+    };
+    // 235 rpm/V = 235 * 2*pi/60 (rad/s)/V; back-EMF is its reciprocal.
+    let expected = 60.0 / (235.0 * std::f64::consts::TAU);
+    assert!((chain.actuator.back_emf_constant.expect("back emf") - expected).abs() < 1e-15);
+}
+
+#[test]
+fn coupling_structure() {
+    let per_pair = chain_with("").replace(
+        "coupling uniform { stiffness = 1.5 N*m/rad; }",
+        "coupling m1 motor { stiffness = 1 N*m/rad; } coupling m1 m2 { stiffness = 2 N*m/rad; damping = 0.1 N*m*s/rad; }",
+    );
+    let ir::Plant::Chain(chain) = model(&per_pair).plant else {
+        panic!()
+    };
+    assert_eq!(
+        chain.couplings[0],
+        ir::Coupling {
+            stiffness: 1.0,
+            damping: 0.0
+        }
+    );
+    assert_eq!(
+        chain.couplings[1],
+        ir::Coupling {
+            stiffness: 2.0,
+            damping: 0.1
+        }
+    );
+    let missing = chain_with("").replace(
+        "coupling uniform { stiffness = 1.5 N*m/rad; }",
+        "coupling motor m1 { stiffness = 1 N*m/rad; }",
+    );
+    assert_eq!(check(&missing), [codes::MISSING]);
+    let not_adjacent = chain_with("").replace(
+        "coupling uniform { stiffness = 1.5 N*m/rad; }",
+        "coupling motor m2 { stiffness = 1 N*m/rad; }",
+    );
+    assert_eq!(
+        check(&not_adjacent),
+        [codes::MISSING, codes::MISSING, codes::INCONSISTENT]
+    );
+    assert_eq!(
+        check(&chain_with("coupling motor m1 { stiffness = 1 N*m/rad; }")),
+        [codes::INCONSISTENT]
+    );
+    assert_eq!(
+        check(&chain_with("coupling uniform { stiffness = -1 N*m/rad; }")),
+        [codes::DUPLICATE]
+    );
+}
+
+#[test]
+fn observers_and_pid() {
+    let luenberger = chain_with(
+        "observer reaction_torque { bandwidth = 100 rad/s; } observer model { method = luenberger; poles = [100, 200, 300] rad/s; }",
+    );
+    assert_eq!(check(&luenberger), [codes::WRONG_LENGTH]);
+    let four = luenberger.replace("[100, 200, 300]", "[100, 200, 300, 400]");
+    let ir::Plant::Chain(chain) = model(&four).plant else {
+        panic!()
+    };
+    assert_eq!(
+        chain.observers.model.map(|observer| observer.method),
+        Some(ir::ModelObserverMethod::Luenberger {
+            poles: vec![100.0, 200.0, 300.0, 400.0]
+        })
+    );
+    assert_eq!(
+        check(&chain_with(
+            "observer position { derivative_bandwidth = 1000 rad/s; }"
+        )),
+        [codes::INCONSISTENT]
+    );
+    let pid = "observer disturbance { bandwidth = 100 rad/s; } observer reaction_torque { bandwidth = 100 rad/s; }
+               observer position { derivative_bandwidth = 1000 rad/s; }
+               controller pid { target = m2; kp = 2 A/rad; derivative_bandwidth = 200 rad/s; }";
+    let ir::Plant::Chain(chain) = model(&chain_with(pid)).plant else {
+        panic!()
+    };
+    let pid = chain.pid.expect("pid");
+    assert_eq!(
+        (pid.target, pid.estimator, pid.ki),
+        (ir::MassId(1), ir::PositionEstimator::Recursive, 0.0)
+    );
+    assert_eq!(
+        chain.output,
+        ir::MassId(1),
+        "the output defaults to the last mass"
+    );
+    let model_estimator = "observer disturbance { bandwidth = 100 rad/s; }
+               controller pid { target = m1; estimator = model; kp = 2 A/rad; derivative_bandwidth = 200 rad/s; }";
+    assert_eq!(check(&chain_with(model_estimator)), [codes::INCONSISTENT]);
+}
+
+#[test]
+fn sample_rate_and_discretization() {
+    let source = chain_with("discretization = tustin;")
+        .replace("sample_time = 1 ms;", "sample_rate = 4 kHz;");
+    let model = model(&source);
+    assert_eq!(model.sample_time, 0.25e-3);
+    assert_eq!(model.discretization, ir::Discretization::Tustin);
+    assert_eq!(
+        check(&chain_with("discretization = euler;")),
+        [codes::UNKNOWN_WORD]
+    );
+    assert_eq!(
+        check(&chain_with("").replace("sample_time = 1 ms;", "")),
+        [codes::MISSING]
+    );
+}
+
+#[test]
+fn let_constants_are_scoped_to_their_block() {
+    let inner = chain_with("").replace(
+        "mass m1 { inertia = 5e-4 kg*m^2; }",
+        "mass m1 { let j = 5e-4 kg*m^2; inertia = j; }",
+    );
+    assert_eq!(check(&inner), Vec::<&str>::new());
+    let outside = inner.replace(
+        "mass m2 { inertia = 5e-4 kg*m^2; }",
+        "mass m2 { inertia = j; }",
+    );
+    assert_eq!(check(&outside), [codes::UNKNOWN_CONSTANT]);
+    let shadowed = chain_with("")
+        .replace(
+            "sample_time = 1 ms;",
+            "sample_time = 1 ms; let j = 1 kg*m^2;",
+        )
+        .replace(
+            "mass m1 { inertia = 5e-4 kg*m^2; }",
+            "mass m1 { let j = 5e-4 kg*m^2; inertia = j; } mass m3 { inertia = j; }",
+        );
+    let ir::Plant::Chain(chain) = model(&shadowed).plant else {
+        panic!()
+    };
+    assert_eq!(chain.masses[0].inertia, 5e-4);
+    assert_eq!(chain.masses[1].name, "m3");
+    assert_eq!(chain.masses[1].inertia, 1.0);
+    assert_eq!(
+        check(&chain_with("let a = 1; let a = 2; output = m1;")),
+        [codes::UNUSED_LET, codes::DUPLICATE]
+    );
+}
+
+#[test]
+fn joint_checks() {
+    let prismatic = arm_with("", "").replace("joint j1 revolute {", "joint j1 prismatic { limits { lower = -10 cm; upper = 0.2 m; velocity = 0.5 m/s; effort = 100 N; } friction { viscous = 3 N*s/m; coulomb = 2 N; } ")
+        .replace("rotor_inertia = 0.01 kg*m^2; torque_constant = 1 N*m/A;", "rotor_inertia = 2 kg; torque_constant = 50 N/A;");
+    let ir::Plant::Manipulator(arm) = model(&prismatic).plant else {
+        panic!()
+    };
+    let joint = &arm.joints[0];
+    assert_eq!(joint.kind, ir::JointKind::Prismatic);
+    assert_eq!(
+        joint.limits.map(|limits| (limits.lower, limits.upper)),
+        Some((-0.1, 0.2))
+    );
+    assert_eq!((joint.friction.viscous, joint.friction.coulomb), (3.0, 2.0));
+    assert_eq!(
+        joint.motor.nominal_inertia, 2.0,
+        "defaults to N^2 J_r with N = 1"
+    );
+    // A revolute joint does not accept linear units.
+    assert_eq!(
+        check(&arm_with("limits { lower = -1 m; upper = 1 m; }", "")),
+        [codes::WRONG_UNIT, codes::WRONG_UNIT]
+    );
+    let axis = arm_with("axis = [0, 2, 0];", "");
+    let ir::Plant::Manipulator(arm) = model(&axis).plant else {
+        panic!()
+    };
+    assert_eq!(arm.joints[0].axis, [0.0, 1.0, 0.0], "axes are normalised");
+    let no_rotor = arm_with("", "").replace("rotor_inertia = 0.01 kg*m^2; ", "");
+    assert_eq!(check(&no_rotor), [codes::MISSING]);
+    assert_eq!(
+        check(&arm_with(
+            "dh { a = 0 m; alpha = 0 deg; d = 0 m; } axis = [1, 0, 0];",
+            ""
+        )),
+        [codes::INCONSISTENT]
+    );
+    let mixed = arm_with(
+        "dh { convention = standard; a = 0.1 m; alpha = 0 deg; d = 0 m; }",
+        "joint j2 revolute { motor { torque_constant = 1 N*m/A; nominal_inertia = 1 kg*m^2; } link l2 { mass = 0 kg; } }",
+    );
+    assert_eq!(check(&mixed), [codes::INCONSISTENT]);
+    let gear = arm_with("", "").replace(
+        "torque_constant = 1 N*m/A;",
+        "torque_constant = 1 N*m/A; gear_ratio = 10;",
+    );
+    let ir::Plant::Manipulator(arm) = model(&gear).plant else {
+        panic!()
+    };
+    // J_n = N^2 J_r = 100 * 0.01; K_tn = N k_t = 10.
+    assert!((arm.joints[0].motor.nominal_inertia - 1.0).abs() < 1e-15);
+    assert_eq!(arm.joints[0].motor.nominal_torque_constant, 10.0);
+}
+
+#[test]
+fn manipulator_controllers() {
+    assert_eq!(
+        check(&arm_with(
+            "",
+            "controller acceleration { kp = 100 1/s^2; kv = 20 1/s; }"
+        )),
+        [codes::INCONSISTENT]
+    );
+    let both = arm_with(
+        "",
+        "observer disturbance { bandwidth = [150] rad/s; } observer reaction_torque { bandwidth = 100 rad/s; }
+         controller acceleration { kp = [100] 1/s^2; kv = 20 1/s; }
+         controller force { force_axes = [z, rx]; kp = 100 1/s^2; kv = 20 1/s; kf = 1 m/(s^2*N); }",
+    );
+    let ir::Plant::Manipulator(arm) = model(&both).plant else {
+        panic!()
+    };
+    assert_eq!(
+        arm.observers.disturbance.map(|observer| observer.bandwidth),
+        Some(vec![150.0])
+    );
+    let force = arm.force.expect("force controller");
+    assert_eq!(force.force_axes, [ir::TaskAxis::Z, ir::TaskAxis::Rx]);
+    assert!(force.position_axes.is_empty());
+    assert_eq!(force.singularity_damping, 0.01);
+    assert_eq!(
+        check(&both.replace("[z, rx]", "[z, q]")),
+        [codes::UNKNOWN_WORD]
+    );
+    assert_eq!(
+        check(&both.replace("[z, rx]", "[z, z]")),
+        [codes::DUPLICATE]
+    );
+}
+
+#[test]
+fn inertia_tensor_in_context() {
+    let massless = arm_with("", "").replace("mass = 1 kg;", "mass = 0 kg;");
+    assert_eq!(check(&massless), [codes::INERTIA_NOT_POSITIVE_DEFINITE]);
+    let point = arm_with("", "").replace(
+        "inertia { ixx = 0.01 kg*m^2; iyy = 0.01 kg*m^2; izz = 0.01 kg*m^2; }",
+        "",
+    );
+    assert_eq!(check(&point), [codes::INERTIA_NOT_POSITIVE_DEFINITE]);
+}
+
+#[test]
+fn lists_with_units() {
+    let source = arm_with("", "").replace(
+        "gravity = [0, 0, -9.81] m/s^2;",
+        "gravity = [0, 0, -9.81 m] m/s^2;",
+    );
+    assert_eq!(check(&source), [codes::WRONG_UNIT]);
+    let short = arm_with("", "").replace(
+        "gravity = [0, 0, -9.81] m/s^2;",
+        "gravity = [0, -9.81] m/s^2;",
+    );
+    assert_eq!(check(&short), [codes::WRONG_LENGTH]);
+    let from_let = arm_with("", "").replace(
+        "gravity = [0, 0, -9.81] m/s^2;",
+        "let g = [0, -9.81, 0] m/s^2; gravity = g;",
+    );
+    let ir::Plant::Manipulator(arm) = model(&from_let).plant else {
+        panic!()
+    };
+    assert_eq!(arm.gravity, [0.0, -9.81, 0.0]);
+}
