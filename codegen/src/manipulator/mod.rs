@@ -1,17 +1,324 @@
-//! Code generation for serial manipulators.
+//! Code generation for serial manipulators: the dynamics terms as straight-line functions, the
+//! standalone per-joint observers built on them ([`observers`]) and the joint-space
+//! acceleration controller ([`acceleration`]). The workspace hybrid force/position
+//! `Controller` lives in [`control`].
+//!
+//! ```text
+//! ir::Manipulator --prepared--> constants (snapped axes, inertias about link origins)
+//!   --functions::derive (Newton–Euler, composite rigid body, Christoffel, kinematics)-->
+//!   one hash-consed DAG per generated function --symbolic::emit_body--> `let` bindings
+//! ```
+//!
+//! Out: `pub const DOF`, `mass_matrix`, `coriolis_matrix`, `coriolis_torque`,
+//! `gravity_torque`, `friction_torque`, `inverse_dynamics`, `interactive_torque`, `tool_pose`,
+//! `tool_jacobian`, `tool_jacobian_dot_qd` (names and signatures from the generated dynamics
+//! API), in `f64` or `f32`; when the model asks for them, `DisturbanceObserver`,
+//! `TorqueEstimator` (+ `TorqueEstimate`) and `AccelerationController` (+ `JointMeasurement`,
+//! `JointReference`, `JointControlOutput`). Each function body is allocation-free, loop-free (except the
+//! fixed-length friction-table loop) and panic-free: every array index is a constant.
+//!
+//! The recursive algorithms are evaluated symbolically, so the DAG size grows like `n` (inverse
+//! dynamics, gravity, kinematics) or `n²` (mass matrix) with the number of joints `n`, instead
+//! of the exponential swell of a naively expanded Lagrangian; [`operation_counts`] reports the
+//! resulting cost of each function.
+
+pub mod acceleration;
+pub mod composite_rigid_body;
+pub mod control;
+pub mod coriolis;
+pub mod coriolis_recursive;
+pub mod friction;
+pub mod functions;
+pub mod gravity;
+pub mod kinematics;
+pub mod newton_euler;
+pub mod observers;
+pub mod prepared;
+/// Sine and cosine together in `core` only: compiled and tested here, and embedded verbatim
+/// (made private) into generated code that needs it.
+pub mod sin_cos_support;
 
 use plantc_dsl::ir::{Manipulator, Model};
 use plantc_dsl::{Diagnostic, SourceMap};
-use proc_macro2::TokenStream;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
 
-use crate::EmitOptions;
+pub use functions::{CoriolisMethod, DynamicsFunction, SymbolicFunction, derive, derive_coriolis};
+pub use prepared::PreparedArm;
 
-/// Emits the manipulator's dynamics terms, observers and controllers.
+use crate::emit::float_type;
+use crate::symbolic::{InputVector, Node, OpCount, count_operations, emit_body, reachable};
+use crate::{EmitOptions, Float};
+use friction::emit_friction;
+
+/// The text of [`sin_cos_support`], embedded into generated code.
+const SIN_COS_SUPPORT_SOURCE: &str = include_str!("sin_cos_support.rs");
+
+/// Emits the manipulator's dynamics terms.
+///
+/// Errors: an arm that breaks the IR's structural invariants (no joint, a link count that
+/// differs from the joint count, a tool on no link) is reported as an internal error, since the
+/// front end must have rejected it; parameters so large that a derived constant overflows
+/// double precision are reported as a user error at the model's name.
 pub fn emit(
-    _model: &Model,
-    _arm: &Manipulator,
-    _source_map: &SourceMap,
-    _options: &EmitOptions,
+    model: &Model,
+    arm: &Manipulator,
+    source_map: &SourceMap,
+    options: &EmitOptions,
 ) -> Result<TokenStream, Vec<Diagnostic>> {
-    Ok(TokenStream::new())
+    if arm.joints.is_empty()
+        || arm.joints.len() != arm.links.len()
+        || arm.tool.link.0 >= arm.links.len()
+    {
+        return Err(vec![Diagnostic::error(
+            crate::assemble::INTERNAL_ERROR,
+            "the manipulator reached code generation without joints, with a link per joint \
+             missing, or with its tool on no link; this is a bug in plantc",
+            source_map.locate("name"),
+        )]);
+    }
+    let prepared = PreparedArm::new(arm);
+    let derived = DynamicsFunction::ALL.map(|function| derive(&prepared, function));
+    if derived.iter().any(has_non_finite_constant) {
+        return Err(vec![
+            Diagnostic::error(
+                plantc_dsl::codes::NOT_FINITE,
+                "the arm's parameters overflow double precision in its dynamics",
+                source_map.locate("name"),
+            )
+            .with_help(
+                "check the magnitudes of masses, inertias and lengths (SI units: kg, kg·m², m)",
+            ),
+        ]);
+    }
+    let observers =
+        observers::emit_observers(arm, model.sample_time, model.discretization, options.float);
+    let dynamics = emit_derived(&prepared, arm, &derived, options.float);
+    let controller = acceleration::emit_acceleration_controller(arm, options.float);
+    let measurement = if controller.is_empty() {
+        TokenStream::new()
+    } else {
+        acceleration::emit_joint_measurement(options.float)
+    };
+    Ok(quote!(#dynamics #observers #measurement #controller))
+}
+
+/// The dynamics items (constant, functions, friction tables) for `arm`, which must satisfy the
+/// IR invariants (see [`emit`] for the checked version).
+pub fn emit_dynamics(arm: &Manipulator, float: Float) -> TokenStream {
+    let prepared = PreparedArm::new(arm);
+    let derived = DynamicsFunction::ALL.map(|function| derive(&prepared, function));
+    emit_derived(&prepared, arm, &derived, float)
+}
+
+fn emit_derived(
+    prepared: &PreparedArm,
+    arm: &Manipulator,
+    derived: &[SymbolicFunction],
+    float: Float,
+) -> TokenStream {
+    let dof = Literal::usize_unsuffixed(prepared.dof());
+    let needs_sin_cos = derived.iter().any(uses_sin_cos);
+    let functions = derived
+        .iter()
+        .map(|function| emit_function(function, float));
+    let friction = emit_friction(arm, float);
+    let support = if needs_sin_cos {
+        sin_cos_support(float)
+    } else {
+        TokenStream::new()
+    };
+    quote! {
+        /// Number of joints (the length of every `q`, `qd`, `qdd` argument).
+        pub const DOF: usize = #dof;
+        #(#functions)*
+        #friction
+        #support
+    }
+}
+
+fn has_non_finite_constant(derived: &SymbolicFunction) -> bool {
+    let needed = reachable(&derived.arena, &derived.outputs);
+    derived
+        .arena
+        .nodes()
+        .iter()
+        .zip(needed)
+        .any(|(node, needed)| {
+            needed && matches!(node, Node::Constant(bits) if !f64::from_bits(*bits).is_finite())
+        })
+}
+
+/// Operation counts of every generated dynamics function, in emission order (friction, a few
+/// operations per joint, is not a DAG function and is left out).
+pub fn operation_counts(arm: &Manipulator) -> Vec<(&'static str, OpCount)> {
+    let prepared = PreparedArm::new(arm);
+    DynamicsFunction::ALL
+        .iter()
+        .map(|&function| {
+            let derived = derive(&prepared, function);
+            (
+                function.name(),
+                count_operations(&derived.arena, &derived.outputs),
+            )
+        })
+        .collect()
+}
+
+fn emit_function(derived: &SymbolicFunction, float: Float) -> TokenStream {
+    let float_type = float_type(float);
+    let function = derived.function;
+    let name = Ident::new(function.name(), Span::call_site());
+    let body = emit_body(&derived.arena, &derived.outputs, float);
+    let statements = &body.statements;
+    let outputs = &body.outputs;
+    let used = used_inputs(derived);
+    let parameter_names = [quote!(q), quote!(qd), quote!(qdd)];
+    let vectors = [
+        InputVector::Position,
+        InputVector::Velocity,
+        InputVector::Acceleration,
+    ];
+    let mut parameters = Vec::new();
+    let mut unused = Vec::new();
+    for (parameter, vector) in parameter_names
+        .iter()
+        .zip(vectors)
+        .take(function.input_count())
+    {
+        parameters.push(quote!(#parameter: &[#float_type; DOF]));
+        if !used.contains(&vector) {
+            // A parameter the result does not depend on (e.g. `q` of a Cartesian robot's
+            // mass matrix) stays in the signature so that every model has the same API.
+            unused.push(quote!(let _ = #parameter;));
+        }
+    }
+    let dof = derived.outputs.len();
+    let (return_type, result) = match function {
+        DynamicsFunction::MassMatrix | DynamicsFunction::CoriolisMatrix => {
+            let size = (dof as f64).sqrt().round() as usize;
+            let rows = outputs.chunks(size.max(1)).map(|row| quote!([#(#row),*]));
+            (quote!([[#float_type; DOF]; DOF]), quote!([#(#rows),*]))
+        }
+        DynamicsFunction::ToolPose => {
+            let position = &outputs[..3];
+            let rows = outputs[3..].chunks(3).map(|row| quote!([#(#row),*]));
+            (
+                quote!(([#float_type; 3], [[#float_type; 3]; 3])),
+                quote!(([#(#position),*], [#(#rows),*])),
+            )
+        }
+        DynamicsFunction::ToolJacobian => {
+            let columns = outputs.len() / 6;
+            let rows = outputs
+                .chunks(columns.max(1))
+                .map(|row| quote!([#(#row),*]));
+            (quote!([[#float_type; DOF]; 6]), quote!([#(#rows),*]))
+        }
+        DynamicsFunction::ToolJacobianDotQd => (quote!([#float_type; 6]), quote!([#(#outputs),*])),
+        DynamicsFunction::CoriolisTorque
+        | DynamicsFunction::GravityTorque
+        | DynamicsFunction::InverseDynamics
+        | DynamicsFunction::InteractiveTorque => {
+            (quote!([#float_type; DOF]), quote!([#(#outputs),*]))
+        }
+    };
+    let doc = function_doc(function);
+    quote! {
+        #(#[doc = #doc])*
+        pub fn #name(#(#parameters),*) -> #return_type {
+            #(#unused)*
+            #(#statements)*
+            #result
+        }
+    }
+}
+
+/// Which input arrays the function's outputs read.
+fn used_inputs(derived: &SymbolicFunction) -> Vec<InputVector> {
+    let needed = reachable(&derived.arena, &derived.outputs);
+    let mut used = Vec::new();
+    for (node, needed) in derived.arena.nodes().iter().zip(needed) {
+        if let (true, Node::Symbol(symbol)) = (needed, node) {
+            if !used.contains(&symbol.vector) {
+                used.push(symbol.vector);
+            }
+        }
+    }
+    used
+}
+
+fn function_doc(function: DynamicsFunction) -> Vec<String> {
+    let text: &[&str] = match function {
+        DynamicsFunction::MassMatrix => &[
+            "Joint-space mass matrix `M(q)` (kg·m², kg for prismatic rows/columns), symmetric",
+            "positive definite, with the reflected rotor inertias `N² J_r` on the diagonal.",
+            "`q`: joint positions, rad (m for prismatic joints).",
+        ],
+        DynamicsFunction::CoriolisMatrix => &[
+            "Coriolis/centrifugal matrix `C(q, q̇)` in Christoffel form,",
+            "`C_ij = Σ_k ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`, so that `Ṁ − 2C` is",
+            "skew-symmetric and `C q̇` is `coriolis_torque`. `qd` in rad/s (m/s).",
+        ],
+        DynamicsFunction::CoriolisTorque => {
+            &["Coriolis and centrifugal torques `C(q, q̇) q̇`, N·m (N for prismatic joints)."]
+        }
+        DynamicsFunction::GravityTorque => {
+            &["Gravity torques `g(q) = ∂V/∂q`, N·m (N): the effort that holds the arm still."]
+        }
+        DynamicsFunction::InverseDynamics => &[
+            "Inverse dynamics `M(q) q̈ + C(q, q̇) q̇ + g(q)` (no friction), N·m (N),",
+            "by recursive Newton–Euler; `qdd` in rad/s² (m/s²).",
+        ],
+        DynamicsFunction::InteractiveTorque => &[
+            "Interactive torque `τ_int,i = Σ_{j≠i} M_ij q̈_j + (C q̇)_i + g_i` (MATH.md §3),",
+            "N·m (N): what the rest of the arm and gravity load joint `i` with.",
+        ],
+        DynamicsFunction::ToolPose => &[
+            "Tool frame pose in the base frame: `(origin, rotation)` with",
+            "`p_base = rotation · p_tool + origin`; origin in m, rotation row-major.",
+        ],
+        DynamicsFunction::ToolJacobian => &[
+            "Geometric Jacobian of the tool frame origin in the base frame, rows",
+            "`vx vy vz` (m/s per joint unit) then `wx wy wz` (rad/s per joint unit).",
+        ],
+        DynamicsFunction::ToolJacobianDotQd => &[
+            "`J̇(q, q̇) q̇` of the tool Jacobian: the tool origin's linear (m/s²) and angular",
+            "(rad/s²) acceleration at `q̈ = 0`, base frame, rows as in `tool_jacobian`.",
+        ],
+    };
+    text.iter().map(|line| format!(" {line}")).collect()
+}
+
+/// The embedded `sin_cos` (and its single-precision wrapper), private to the generated code.
+fn sin_cos_support(float: Float) -> TokenStream {
+    let private = SIN_COS_SUPPORT_SOURCE.replacen("pub fn sin_cos", "fn sin_cos", 1);
+    let function: TokenStream = match private.parse() {
+        Ok(tokens) => tokens,
+        // The text is this crate's own compiled source, so it always tokenizes; a failure
+        // shows up as a compile error in the generated code rather than a panic here.
+        Err(_) => quote!(compile_error!("plantc could not embed sin_cos");),
+    };
+    let wrapper = match float {
+        Float::F64 => TokenStream::new(),
+        Float::F32 => quote! {
+            /// `sin_cos` for single precision: evaluated in double precision and rounded once.
+            #[inline]
+            fn sin_cos_f32(x: f32) -> (f32, f32) {
+                let (sine, cosine) = sin_cos(x as f64);
+                (sine as f32, cosine as f32)
+            }
+        },
+    };
+    quote!(#function #wrapper)
+}
+
+fn uses_sin_cos(derived: &SymbolicFunction) -> bool {
+    let needed = reachable(&derived.arena, &derived.outputs);
+    derived
+        .arena
+        .nodes()
+        .iter()
+        .zip(needed)
+        .any(|(node, needed)| needed && matches!(node, Node::Sin(_) | Node::Cos(_)))
 }

@@ -1,0 +1,137 @@
+//! Emission of `friction_torque(qd)` and its `const` friction tables.
+//!
+//! In: the arm's per-joint [`Friction`]. Out: a function computing, per joint (the definition in
+//! [`plantc_dsl::ir::Friction`], evaluated in the same order as the runtime),
+//!
+//! ```text
+//! f(v) = viscous · v + coulomb · clamp(v / v_s, −1, 1) + table(v)
+//! ```
+//!
+//! with terms whose coefficient is zero left out. A table becomes a `const [[_; 2]; N]` of
+//! `(velocity, torque)` points and is interpolated by one small generic function: a
+//! fixed-length loop over the array that holds the end values beyond the first and last point.
+//! It never indexes with a computed index and never allocates, so it cannot panic.
+
+use plantc_dsl::ir::{Friction, Manipulator};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+use crate::Float;
+use crate::emit::{float_literal, float_type};
+
+/// The `friction_torque` function and its tables.
+pub fn emit_friction(arm: &Manipulator, float: Float) -> TokenStream {
+    let float_type = float_type(float);
+    let dof = arm.joints.len();
+    let mut tables = Vec::new();
+    let mut entries = Vec::with_capacity(dof);
+    for (index, joint) in arm.joints.iter().enumerate() {
+        let table_name = Ident::new(&format!("FRICTION_TABLE_JOINT_{index}"), Span::call_site());
+        if let Some(table) = &joint.friction.table {
+            let points = table
+                .velocity
+                .iter()
+                .zip(&table.torque)
+                .map(|(&velocity, &torque)| {
+                    let (velocity, torque) =
+                        (float_literal(velocity, float), float_literal(torque, float));
+                    quote!([#velocity, #torque])
+                });
+            let count = Literal::usize_unsuffixed(table.velocity.len());
+            let doc = format!(
+                " Friction table of joint `{}`: (velocity rad/s or m/s, friction N·m or N) points.",
+                joint.name
+            );
+            tables.push(quote! {
+                #[doc = #doc]
+                const #table_name: [[#float_type; 2]; #count] = [#(#points),*];
+            });
+        }
+        entries.push(joint_friction(&joint.friction, index, &table_name, float));
+    }
+    let helper = if tables.is_empty() {
+        TokenStream::new()
+    } else {
+        table_helper(float)
+    };
+    let no_friction = arm.joints.iter().all(|joint| {
+        joint.friction.viscous == 0.0
+            && joint.friction.coulomb == 0.0
+            && joint.friction.table.is_none()
+    });
+    // Keeps a frictionless arm's `qd` used, so that the signature is the same for every model.
+    let unused = if no_friction {
+        quote!(let _ = qd;)
+    } else {
+        TokenStream::new()
+    };
+    quote! {
+        #(#tables)*
+        #helper
+        /// Joint friction `viscous·q̇ + coulomb·clamp(q̇/v_s, −1, 1) + table(q̇)` per joint,
+        /// N·m (N for prismatic joints), for joint velocities `qd` in rad/s (m/s).
+        pub fn friction_torque(qd: &[#float_type; DOF]) -> [#float_type; DOF] {
+            #unused
+            [#(#entries),*]
+        }
+    }
+}
+
+fn joint_friction(
+    friction: &Friction,
+    index: usize,
+    table_name: &Ident,
+    float: Float,
+) -> TokenStream {
+    let element = Literal::usize_unsuffixed(index);
+    let velocity = quote!(qd[#element]);
+    let mut terms = Vec::new();
+    if friction.viscous != 0.0 {
+        let viscous = float_literal(friction.viscous, float);
+        terms.push(quote!(#viscous * #velocity));
+    }
+    if friction.coulomb != 0.0 {
+        let coulomb = float_literal(friction.coulomb, float);
+        let smoothing = float_literal(friction.coulomb_smoothing_velocity, float);
+        let one = float_literal(1.0, float);
+        terms.push(quote!(#coulomb * (#velocity / #smoothing).clamp(-#one, #one)));
+    }
+    if friction.table.is_some() {
+        terms.push(quote!(interpolate_friction_table(&#table_name, #velocity)));
+    }
+    if terms.is_empty() {
+        float_literal(0.0, float)
+    } else {
+        quote!(#(#terms)+*)
+    }
+}
+
+fn table_helper(float: Float) -> TokenStream {
+    let float_type = float_type(float);
+    quote! {
+        /// Linear interpolation in `(velocity, torque)` points sorted by velocity, held constant
+        /// beyond the first and last point. A fixed-length loop: no computed index, no panic.
+        fn interpolate_friction_table<const N: usize>(
+            table: &[[#float_type; 2]; N],
+            velocity: #float_type,
+        ) -> #float_type {
+            let mut torque = match table.first() {
+                Some(first) => first[1],
+                None => return 0.0,
+            };
+            let mut previous: Option<[#float_type; 2]> = None;
+            for point in table {
+                if let Some(lower) = previous {
+                    if velocity >= point[0] {
+                        torque = point[1];
+                    } else if velocity > lower[0] {
+                        let fraction = (velocity - lower[0]) / (point[0] - lower[0]);
+                        torque = lower[1] + fraction * (point[1] - lower[1]);
+                    }
+                }
+                previous = Some(*point);
+            }
+            torque
+        }
+    }
+}
