@@ -31,9 +31,15 @@ pub struct EmitOptions {
     pub model_path: String,
 }
 
+pub mod assemble;
 pub mod chain;
+pub mod discretize;
+pub mod emit;
 pub mod manipulator;
+pub mod realize;
 pub mod symbolic;
+
+pub use assemble::{Generated, generate, operation_counts, warnings};
 
 use plantc_dsl::ir::{Model, Plant};
 use plantc_dsl::{Diagnostic, SourceMap};

@@ -1,0 +1,266 @@
+//! Emission of the chain's sensorless controller and the types around it.
+//!
+//! In: the [`ChainDesign`]. Out: `Measurement`, `ControlOutput` and `Controller`, whose `step`
+//! follows ARCHITECTURE.md "Chain controller step" and "Sensorless PID":
+//!
+//! ```text
+//! d̂ = DOB(i, ω)            τ̂ = RTOB(i, ω)
+//! θ̂ = position observers(θ_m, ω, τ̂), the PID uses the chosen one's target mass
+//! first step after new/reset: z ← θ̂            (bumpless start)
+//! e = r − θ̂                ė = C_f z + D_f θ̂    (ZOH: −g_d(θ̂ − z)), then z ← Φ_f z + Γ_f θ̂
+//! u = k_p e + k_i I + k_d ė + d̂/k_to
+//! i_ref = clamp(u, −i_max, i_max)
+//! I ← I + Ts e  unless (u was clipped and e·u > 0)   (conditional-integration anti-windup)
+//! ```
+//!
+//! "Clipped" is tested as `u ∉ [−i_max, i_max]`, which is `i_ref ≠ u` without comparing
+//! floats for equality. Without a current limit there is no clamp and the integrator always
+//! runs; without a disturbance observer the compensation term and `disturbance` are zero.
+
+use plantc_dsl::ir::PositionEstimator;
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+use super::design::{ChainDesign, PidDesign};
+use crate::Float;
+use crate::emit::{
+    LinearCombination, OperationCount, doc_attributes, float_literal, float_type, human_number,
+    ident,
+};
+
+/// `Measurement` (always emitted for chains).
+pub fn emit_measurement(float: Float) -> TokenStream {
+    let scalar = float_type(float);
+    quote! {
+        /// What the drive measures at each sample: nothing on the chain side.
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct Measurement {
+            /// Motor current in A.
+            pub current: #scalar,
+            /// Rotor position in rad.
+            pub motor_position: #scalar,
+            /// Rotor velocity in rad/s.
+            pub motor_velocity: #scalar,
+        }
+    }
+}
+
+/// `ControlOutput` and `Controller`, with the cost of one `Controller::step` excluding the
+/// observers it calls (the caller adds theirs).
+pub fn emit_controller(
+    design: &ChainDesign,
+    pid: &PidDesign,
+    float: Float,
+) -> (TokenStream, OperationCount) {
+    let scalar = float_type(float);
+    let mut count = OperationCount::default();
+    let zero = float_literal(0.0, float);
+
+    let mut fields = TokenStream::new();
+    let mut initial = TokenStream::new();
+    let mut observer_steps = TokenStream::new();
+    let mut output_fields = TokenStream::new();
+    let mut output_values = TokenStream::new();
+
+    if design.disturbance.is_some() {
+        fields.extend(quote!(disturbance_observer: DisturbanceObserver,));
+        initial.extend(quote!(disturbance_observer: DisturbanceObserver::new(),));
+        observer_steps.extend(quote! {
+            let disturbance = self.disturbance_observer.step(measurement.current, measurement.motor_velocity);
+        });
+    } else {
+        observer_steps.extend(quote!(let disturbance = #zero;));
+    }
+    if design.reaction_torque.is_some() {
+        fields.extend(quote!(reaction_torque_observer: ReactionTorqueObserver,));
+        initial.extend(quote!(reaction_torque_observer: ReactionTorqueObserver::new(),));
+        observer_steps.extend(quote! {
+            let reaction_torque = self.reaction_torque_observer.step(measurement.current, measurement.motor_velocity);
+        });
+    }
+    if design.position.is_some() {
+        fields.extend(quote!(position_observer: PositionObserver,));
+        initial.extend(quote!(position_observer: PositionObserver::new(),));
+        observer_steps.extend(quote! {
+            let recursive_positions = self.position_observer.step(measurement.motor_position, measurement.motor_velocity, reaction_torque);
+        });
+        output_fields.extend(quote! {
+            /// Every mass position in rad from the recursive position observer.
+            pub recursive_positions: [#scalar; N_MASSES],
+        });
+        output_values.extend(quote!(recursive_positions,));
+    }
+    if design.model.is_some() {
+        fields.extend(quote!(model_observer: ModelObserver,));
+        initial.extend(quote!(model_observer: ModelObserver::new(),));
+        observer_steps.extend(quote! {
+            let model_positions = self.model_observer.step(measurement.motor_position, measurement.motor_velocity, reaction_torque);
+        });
+        output_fields.extend(quote! {
+            /// Every mass position in rad from the model observer.
+            pub model_positions: [#scalar; N_MASSES],
+        });
+        output_values.extend(quote!(model_positions,));
+    }
+    let chosen = match pid.estimator {
+        PositionEstimator::Recursive => quote!(recursive_positions),
+        PositionEstimator::Model => quote!(model_positions),
+    };
+    let target = Literal::usize_unsuffixed(pid.target);
+
+    let filter = &pid.derivative_filter;
+    // With a zero gain the derivative or the integral does not enter the command, so its local
+    // is not emitted (the filter and the integrator still run, so `reset` and the bumpless start
+    // mean the same thing for every model).
+    let error_rate = if pid.kd != 0.0 {
+        let value = LinearCombination::new()
+            .term(filter.c[(0, 0)], quote!(filter_state))
+            .term(filter.d[(0, 0)], quote!(estimate))
+            .emit(float, &mut count);
+        quote!(let error_rate = #value;)
+    } else {
+        TokenStream::new()
+    };
+    let integral = if pid.ki != 0.0 {
+        quote!(let integral = self.integral;)
+    } else {
+        TokenStream::new()
+    };
+    let next_filter_state = LinearCombination::new()
+        .term(filter.phi[(0, 0)], quote!(filter_state))
+        .term(filter.gamma[(0, 0)], quote!(estimate))
+        .emit(float, &mut count);
+    count.additions += 1; // e = r − θ̂
+    let mut command = LinearCombination::new()
+        .term(pid.kp, quote!(error))
+        .term(pid.ki, quote!(integral))
+        .term(pid.kd, quote!(error_rate));
+    if let Some(gain) = pid.compensation_gain {
+        command.push(gain, quote!(disturbance));
+    }
+    let command = command.emit(float, &mut count);
+
+    let sample_time = float_literal(design.sample_time, float);
+    let saturation = if pid.current_limit.is_finite() {
+        let limit = float_literal(pid.current_limit, float);
+        let negative_limit = float_literal(-pid.current_limit, float);
+        count.comparisons += 5;
+        count.multiplications += 1;
+        count.additions += 1;
+        quote! {
+            let current_ref = unsaturated.clamp(#negative_limit, #limit);
+            let saturated = !(#negative_limit..=#limit).contains(&unsaturated);
+            if !(saturated && error * unsaturated > #zero) {
+                self.integral += #sample_time * error;
+            }
+        }
+    } else {
+        count.multiplications += 1;
+        count.additions += 1;
+        quote! {
+            let current_ref = unsaturated;
+            let saturated = false;
+            self.integral += #sample_time * error;
+        }
+    };
+
+    let target_name = &design.mass_names[pid.target];
+    let doc = format!(
+        " Sensorless PID control of mass `{target_name}` (paper 1 eqs 25–26) with disturbance compensation, current \
+         saturation at ±{} A, conditional-integration anti-windup, a derivative of the estimate filtered at {} rad/s \
+         and a bumpless start: k_p = {} A/rad, k_i = {} A/(rad·s), k_d = {} A·s/rad. Call [`Controller::step`] once \
+         per sample time.",
+        human_number(pid.current_limit),
+        human_number(pid.derivative_bandwidth),
+        human_number(pid.kp),
+        human_number(pid.ki),
+        human_number(pid.kd)
+    );
+    let doc = doc_attributes(doc.trim());
+    let target_doc = doc_attributes(&format!(
+        "Index of the controlled mass (`{target_name}`) in the position arrays."
+    ));
+    let target_index = Literal::usize_unsuffixed(pid.target);
+    let name = ident::fixed("Controller");
+    let tokens = quote! {
+        #target_doc
+        pub const TARGET_MASS: usize = #target_index;
+
+        /// What [`Controller::step`] computes in one control period.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct ControlOutput {
+            /// Current command in A, after saturation.
+            pub current_ref: #scalar,
+            /// True when the command was clipped at the current limit.
+            pub saturated: bool,
+            /// Estimated disturbance torque on the rotor in N·m (zero without a disturbance observer).
+            pub disturbance: #scalar,
+            /// Estimated reaction torque of the chain on the rotor in N·m.
+            pub reaction_torque: #scalar,
+            /// Every mass position in rad from the observer the PID uses, from the rotor outwards.
+            pub positions: [#scalar; N_MASSES],
+            #output_fields
+        }
+
+        #doc
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct #name {
+            #fields
+            filter_state: #scalar,
+            integral: #scalar,
+            started: bool,
+        }
+
+        impl #name {
+            /// Creates the controller with every observer at rest and the integrator empty.
+            pub const fn new() -> Self {
+                Self {
+                    #initial
+                    filter_state: #zero,
+                    integral: #zero,
+                    started: false,
+                }
+            }
+
+            /// Returns to the state after [`Self::new`]; the next step starts bumplessly.
+            pub fn reset(&mut self) {
+                *self = Self::new();
+            }
+
+            /// One control period: takes this sample's measurement and the position reference
+            /// of the controlled mass in rad, and returns the current command and the estimates.
+            #[inline]
+            pub fn step(&mut self, measurement: &Measurement, reference: #scalar) -> ControlOutput {
+                #observer_steps
+                let positions = #chosen;
+                let estimate = positions[#target];
+                if !self.started {
+                    self.filter_state = estimate;
+                    self.started = true;
+                }
+                let error = reference - estimate;
+                let filter_state = self.filter_state;
+                #error_rate
+                self.filter_state = #next_filter_state;
+                #integral
+                let unsaturated = #command;
+                #saturation
+                ControlOutput {
+                    current_ref,
+                    saturated,
+                    disturbance,
+                    reaction_torque,
+                    positions,
+                    #output_values
+                }
+            }
+        }
+
+        impl ::core::default::Default for #name {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+    };
+    (tokens, count)
+}

@@ -1,0 +1,242 @@
+//! The README section of a generated chain crate: every constant and where it comes from.
+//!
+//! In: a [`ChainDesign`] and its model. Out: Markdown listing, block by block, the model
+//! parameters used (by their parameter path), the derivation, and every coefficient that the
+//! generated code contains, in the same shortest round-trip form as the code. Deterministic.
+
+use std::fmt::Write as _;
+
+use nalgebra::DMatrix;
+use plantc_dsl::ir::{Chain, ModelObserverMethod};
+
+use super::design::{ChainDesign, observer_path};
+
+fn matrix_lines(out: &mut String, name: &str, matrix: &DMatrix<f64>) {
+    for row in 0..matrix.nrows() {
+        let entries: Vec<String> = (0..matrix.ncols())
+            .map(|column| format!("{:?}", matrix[(row, column)]))
+            .collect();
+        let _ = writeln!(out, "    {name}[{row}] = [{}]", entries.join(", "));
+    }
+}
+
+fn block(out: &mut String, title: &str, parameters: &[(String, f64, &str)], derivation: &str) {
+    let _ = writeln!(out, "### {title}\n");
+    let _ = writeln!(out, "Model parameters:\n");
+    for (path, value, unit) in parameters {
+        let _ = writeln!(out, "- `{path}` = {value:?} {unit}");
+    }
+    let _ = writeln!(out, "\nDerivation: {derivation}\n");
+}
+
+/// The provenance section; see the module docs.
+pub fn provenance(design: &ChainDesign, chain: &Chain) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Sample time `SAMPLE_TIME` = {:?} s (`sample_time`); discretisation: {}.\n",
+        design.sample_time, design.discretization_name
+    );
+    let _ = writeln!(
+        out,
+        "Each block below is a discrete state-space system `x[k+1] = Phi x[k] + Gamma u[k]`, \
+         `y[k] = C x[k] + D u[k]`; the generated `step` first outputs `y[k]`, then advances the state. \
+         Exact zeros are not emitted.\n"
+    );
+    if let Some(dob) = &design.disturbance {
+        let path = observer_path("disturbance");
+        block(
+            &mut out,
+            "DisturbanceObserver",
+            &[
+                (format!("{path}.bandwidth"), dob.bandwidth, "rad/s"),
+                (
+                    format!("{path}.nominal_inertia"),
+                    dob.nominal_inertia,
+                    "kg*m^2",
+                ),
+                (
+                    format!("{path}.nominal_torque_constant"),
+                    dob.nominal_torque_constant,
+                    "N*m/A",
+                ),
+            ],
+            "continuous filter A = -g, B = [g k_to, g^2 J_mo], C = 1, D = [0, -g J_mo] on inputs (current, motor_velocity), discretised.",
+        );
+        write_system(&mut out, &dob.system);
+    }
+    if let Some(rtob) = &design.reaction_torque {
+        let path = observer_path("reaction_torque");
+        block(
+            &mut out,
+            "ReactionTorqueObserver and identified_friction_torque",
+            &[
+                (format!("{path}.bandwidth"), rtob.bandwidth, "rad/s"),
+                (format!("{path}.inertia"), rtob.inertia, "kg*m^2"),
+                (
+                    format!("{path}.torque_constant"),
+                    rtob.torque_constant,
+                    "N*m/A",
+                ),
+                (
+                    format!("{path}.viscous"),
+                    rtob.friction.viscous,
+                    "N*m*s/rad",
+                ),
+                (format!("{path}.coulomb"), rtob.friction.coulomb, "N*m"),
+                (
+                    format!("{path}.coulomb_smoothing"),
+                    rtob.friction.coulomb_smoothing_velocity,
+                    "rad/s",
+                ),
+            ],
+            "continuous filter A = -g, B = [g k_t, g^2 J, -g], C = 1, D = [0, -g J, 0] on inputs (current, motor_velocity, friction), discretised; \
+             the friction input is identified_friction_torque(motor_velocity) = viscous*w + coulomb*clamp(w/coulomb_smoothing, -1, 1) + table(w).",
+        );
+        write_system(&mut out, &rtob.system);
+    }
+    if let Some(system) = &design.rigid_motion {
+        let parameters: Vec<(String, f64, &str)> = chain
+            .masses
+            .iter()
+            .map(|mass| (format!("{}.inertia", mass.name), mass.inertia, "kg*m^2"))
+            .collect();
+        block(
+            &mut out,
+            "RigidMotionEstimator",
+            &parameters,
+            &format!(
+                "double integrator of reaction_torque / {:?} kg*m^2 (the sum of the mass inertias), zero-order hold.",
+                design.total_mass_inertia
+            ),
+        );
+        write_system(&mut out, system);
+    }
+    let mut chain_parameters: Vec<(String, f64, &str)> = Vec::new();
+    for (index, (mass, coupling)) in chain.masses.iter().zip(&chain.couplings).enumerate() {
+        let inner = if index == 0 {
+            chain.actuator.name.clone()
+        } else {
+            chain.masses[index - 1].name.clone()
+        };
+        chain_parameters.push((format!("{}.inertia", mass.name), mass.inertia, "kg*m^2"));
+        chain_parameters.push((
+            format!("coupling.{inner}-{}.stiffness", mass.name),
+            coupling.stiffness,
+            "N*m/rad",
+        ));
+        chain_parameters.push((
+            format!("coupling.{inner}-{}.damping", mass.name),
+            coupling.damping,
+            "N*m*s/rad",
+        ));
+    }
+    if let Some(position) = &design.position {
+        let mut parameters = chain_parameters.clone();
+        parameters.push((
+            format!("{}.derivative_bandwidth", observer_path("position")),
+            position.derivative_bandwidth,
+            "rad/s",
+        ));
+        block(
+            &mut out,
+            "PositionObserver",
+            &parameters,
+            "states per coupling: the deflection e_c = tau_c/(B_c s + k_c) (when B_c > 0), then two filtered-derivative states \
+             per mass except the last; inputs (motor_position, reaction_torque), outputs the mass positions; discretised as one system.",
+        );
+        write_system(&mut out, &position.system);
+    }
+    if let (Some(model_observer), Some(requested)) = (&design.model, &chain.observers.model) {
+        let path = observer_path("model");
+        let mut parameters = chain_parameters.clone();
+        match &requested.method {
+            ModelObserverMethod::Kalman {
+                process_noise,
+                measurement_noise,
+            } => {
+                parameters.push((format!("{path}.process_noise"), *process_noise, "N*m"));
+                parameters.push((
+                    format!("{path}.measurement_noise"),
+                    *measurement_noise,
+                    "N*m",
+                ));
+            }
+            ModelObserverMethod::Luenberger { poles } => {
+                for (index, pole) in poles.iter().enumerate() {
+                    parameters.push((format!("{path}.poles.{index}"), *pole, "rad/s"));
+                }
+            }
+        }
+        block(
+            &mut out,
+            "ModelObserver",
+            &parameters,
+            &format!(
+                "chain model with states (positions, velocities) of the masses, inputs (motor_position, motor_velocity), \
+                 measurement tau_1 compared with reaction_torque; {}.",
+                model_observer.method_description
+            ),
+        );
+        let entries: Vec<String> = model_observer
+            .gain
+            .iter()
+            .map(|value| format!("{value:?}"))
+            .collect();
+        let gain_line = format!("L = [{}]", entries.join(", "));
+        write_system_with(&mut out, &model_observer.plant, &[gain_line]);
+    }
+    if let (Some(pid), Some(requested)) = (&design.pid, &chain.pid) {
+        block(
+            &mut out,
+            "Controller",
+            &[
+                ("controller.pid.kp".into(), requested.kp, "A/rad"),
+                ("controller.pid.ki".into(), requested.ki, "A/(rad*s)"),
+                ("controller.pid.kd".into(), requested.kd, "A*s/rad"),
+                (
+                    "controller.pid.derivative_bandwidth".into(),
+                    requested.derivative_bandwidth,
+                    "rad/s",
+                ),
+                (
+                    format!("{}.current_limit", chain.actuator.name),
+                    chain.actuator.current_limit,
+                    "A",
+                ),
+            ],
+            &format!(
+                "PID on mass `{}` with derivative filter z' = g_d (estimate - z), error rate = -g_d (estimate - z), discretised; \
+                 compensation gain 1/k_to = {}.",
+                design.mass_names[pid.target],
+                pid.compensation_gain
+                    .map_or("none (no disturbance observer)".to_owned(), |gain| format!(
+                        "{gain:?} A/(N*m)"
+                    ))
+            ),
+        );
+        write_system(&mut out, &pid.derivative_filter);
+    }
+    out
+}
+
+fn write_system(out: &mut String, system: &crate::discretize::DiscreteSystem) {
+    write_system_with(out, system, &[]);
+}
+
+/// The matrices of `system` and `extra` lines (such as an observer gain) in one text block.
+fn write_system_with(
+    out: &mut String,
+    system: &crate::discretize::DiscreteSystem,
+    extra: &[String],
+) {
+    let _ = writeln!(out, "```text");
+    matrix_lines(out, "Phi", &system.phi);
+    matrix_lines(out, "Gamma", &system.gamma);
+    matrix_lines(out, "C", &system.c);
+    matrix_lines(out, "D", &system.d);
+    for line in extra {
+        let _ = writeln!(out, "    {line}");
+    }
+    let _ = writeln!(out, "```\n");
+}

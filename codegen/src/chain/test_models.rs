@@ -1,0 +1,93 @@
+//! Hand-built IR of `models/three-inertia.plant` in SI units, for unit tests that must not
+//! depend on the parser.
+
+use plantc_dsl::ir::{
+    Actuator, Chain, ChainObservers, Coupling, Discretization, DisturbanceObserver, Friction, Mass,
+    MassId, Model, ModelObserver, ModelObserverMethod, Pid, Plant, PositionEstimator,
+    ReactionTorqueObserver, RecursivePositionObserver,
+};
+
+/// `g·cm²` in kg·m².
+const GRAM_SQUARE_CENTIMETRE: f64 = 1e-3 * 1e-4;
+
+/// The three-inertia chain of paper 1, Table 1, with the 30 mm lever assumption.
+pub fn three_inertia_chain() -> Chain {
+    let lever_squared = 0.03 * 0.03;
+    let friction = Friction {
+        viscous: 2e-6,
+        coulomb: 0.5e-3,
+        coulomb_smoothing_velocity: 0.05,
+        table: None,
+    };
+    let actuator = Actuator {
+        name: "motor".into(),
+        inertia: 209.0 * GRAM_SQUARE_CENTIMETRE,
+        torque_constant: 40.6e-3,
+        back_emf_constant: Some(1.0 / (235.0 * 2.0 * std::f64::consts::PI / 60.0)),
+        friction: friction.clone(),
+        current_limit: 3.0,
+    };
+    let coupling = Coupling {
+        stiffness: 1.62e3 * lever_squared,
+        damping: 0.084 * lever_squared,
+    };
+    Chain {
+        observers: ChainObservers {
+            disturbance: Some(DisturbanceObserver {
+                bandwidth: 100.0,
+                nominal_inertia: actuator.inertia,
+                nominal_torque_constant: actuator.torque_constant,
+            }),
+            reaction_torque: Some(ReactionTorqueObserver {
+                bandwidth: 100.0,
+                inertia: actuator.inertia,
+                torque_constant: actuator.torque_constant,
+                friction,
+            }),
+            position: Some(RecursivePositionObserver {
+                derivative_bandwidth: 2000.0,
+            }),
+            model: Some(ModelObserver {
+                method: ModelObserverMethod::Kalman {
+                    process_noise: 1e-3,
+                    measurement_noise: 0.2e-3,
+                },
+            }),
+        },
+        actuator,
+        masses: vec![
+            Mass {
+                name: "m1".into(),
+                inertia: 5152.99 * GRAM_SQUARE_CENTIMETRE,
+            },
+            Mass {
+                name: "m2".into(),
+                inertia: 5152.99 * GRAM_SQUARE_CENTIMETRE,
+            },
+            Mass {
+                name: "m3".into(),
+                inertia: 6192.707 * GRAM_SQUARE_CENTIMETRE,
+            },
+        ],
+        couplings: vec![coupling.clone(), coupling.clone(), coupling],
+        output: MassId(2),
+        pid: Some(Pid {
+            target: MassId(2),
+            estimator: PositionEstimator::Model,
+            kp: 2.0,
+            ki: 0.5,
+            kd: 0.1,
+            derivative_bandwidth: 200.0,
+        }),
+    }
+}
+
+/// The whole model around [`three_inertia_chain`].
+pub fn three_inertia_model() -> Model {
+    Model {
+        name: "three-inertia".into(),
+        sample_time: 1e-3,
+        discretization: Discretization::Zoh,
+        plant: Plant::Chain(three_inertia_chain()),
+    }
+}

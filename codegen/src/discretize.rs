@@ -1,0 +1,338 @@
+//! Continuous-to-discrete conversion of linear time-invariant systems.
+//!
+//! In: a continuous system `ẋ = A x + B u`, `y = C x + D u`, a sample time `Ts` and the
+//! model's [`Discretization`]. Out: the discrete system `x[k+1] = Φ x[k] + Γ u[k]`,
+//! `y[k] = C' x[k] + D' u[k]` that ARCHITECTURE.md "Discrete-time conventions" defines:
+//!
+//! * **ZOH** (exact for inputs held over a sample): `Φ = e^{A Ts}`,
+//!   `Γ = ∫₀^Ts e^{Aτ} dτ B`, `C' = C`, `D' = D`. Both come from one matrix exponential of the
+//!   augmented matrix (Van Loan's identity)
+//!
+//!   ```text
+//!   exp([A B; 0 0] Ts) = [Φ Γ; 0 I]
+//!   ```
+//!
+//!   computed by nalgebra's scaling-and-squaring Padé approximant. This stays exact for stiff
+//!   poles: a pole at −2·10⁴ rad/s sampled at 1 ms gives `e^{−20}`, where forward Euler would
+//!   give `1 − 20 = −19` and diverge.
+//! * **Tustin** (bilinear): with `W = (I − A Ts/2)⁻¹`, `Φ = W (I + A Ts/2)`, `Γ = W B Ts`,
+//!   `C' = C W`, `D' = D + C W B Ts/2`.
+//!
+//! **Structural zeros.** `Φ_ij` can be non-zero only if state `j` reaches state `i` along the
+//! graph of `A` (the pattern of `(I + |A|)^n`); `Γ_ij` only if input `j` reaches state `i`
+//! through `B` and then `A`; and likewise for Tustin's `W`. Floating-point evaluation leaves
+//! rounding noise of order `ε‖Φ‖` in those places (for the recursive position observer, whose
+//! `A` is lower triangular, about 1e-11 above the diagonal). [`enforce_structural_zeros`] sets
+//! them to exact zeros, which is the exact value, and the emitter then skips them.
+//!
+//! Invariant: the returned matrices have the dimensions of the input system; a singular
+//! `I − A Ts/2` (a continuous pole exactly at `2/Ts`) is reported as an error value, never a
+//! panic.
+
+use nalgebra::DMatrix;
+use plantc_dsl::ir::Discretization;
+
+/// A continuous-time linear system `ẋ = A x + B u`, `y = C x + D u`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuousSystem {
+    /// State matrix `A` (n × n).
+    pub a: DMatrix<f64>,
+    /// Input matrix `B` (n × m).
+    pub b: DMatrix<f64>,
+    /// Output matrix `C` (p × n).
+    pub c: DMatrix<f64>,
+    /// Feedthrough `D` (p × m).
+    pub d: DMatrix<f64>,
+}
+
+/// A discrete-time linear system `x[k+1] = Φ x[k] + Γ u[k]`, `y[k] = C x[k] + D u[k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiscreteSystem {
+    /// State transition `Φ` (n × n).
+    pub phi: DMatrix<f64>,
+    /// Input matrix `Γ` (n × m).
+    pub gamma: DMatrix<f64>,
+    /// Output matrix (p × n).
+    pub c: DMatrix<f64>,
+    /// Feedthrough (p × m).
+    pub d: DMatrix<f64>,
+}
+
+impl DiscreteSystem {
+    /// Number of states.
+    pub fn n_states(&self) -> usize {
+        self.phi.nrows()
+    }
+}
+
+/// Why a system could not be discretised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DiscretizeError {
+    /// `I − A Ts/2` is singular: a continuous pole sits exactly at `s = 2/Ts` (Tustin only).
+    SingularTustinMatrix,
+    /// A coefficient came out infinite or NaN (the sample time or a pole is absurdly large).
+    NonFinite,
+}
+
+/// Discretises `system` with sample time `sample_time` by the requested method.
+pub fn discretize(
+    system: &ContinuousSystem,
+    sample_time: f64,
+    method: Discretization,
+) -> Result<DiscreteSystem, DiscretizeError> {
+    let mut discrete = match method {
+        Discretization::Zoh => zero_order_hold(system, sample_time),
+        Discretization::Tustin => tustin(system, sample_time)?,
+    };
+    enforce_structural_zeros(system, &mut discrete);
+    let all_finite = [&discrete.phi, &discrete.gamma, &discrete.c, &discrete.d]
+        .iter()
+        .all(|matrix| matrix.iter().all(|value| value.is_finite()));
+    if all_finite {
+        Ok(discrete)
+    } else {
+        Err(DiscretizeError::NonFinite)
+    }
+}
+
+/// `reach[(i, j)]` is true when state `j` influences state `i` through any power of `A`
+/// (including the zeroth).
+fn state_reachability(a: &DMatrix<f64>) -> DMatrix<bool> {
+    let n = a.nrows();
+    let mut reach = DMatrix::from_fn(n, n, |row, column| row == column || a[(row, column)] != 0.0);
+    // Transitive closure (Warshall); n is small.
+    for middle in 0..n {
+        for row in 0..n {
+            if reach[(row, middle)] {
+                for column in 0..n {
+                    if reach[(middle, column)] {
+                        reach[(row, column)] = true;
+                    }
+                }
+            }
+        }
+    }
+    reach
+}
+
+/// Sets the entries of `Φ`, `Γ` and (for Tustin) `C`, `D` that are zero by structure to exact
+/// zeros; see the module docs.
+pub fn enforce_structural_zeros(system: &ContinuousSystem, discrete: &mut DiscreteSystem) {
+    let reach = state_reachability(&system.a);
+    let n = system.a.nrows();
+    let input_reaches = |state: usize, input: usize| {
+        (0..n).any(|entry| reach[(state, entry)] && system.b[(entry, input)] != 0.0)
+    };
+    for row in 0..n {
+        for column in 0..n {
+            if !reach[(row, column)] {
+                discrete.phi[(row, column)] = 0.0;
+            }
+        }
+        for input in 0..system.b.ncols() {
+            if !input_reaches(row, input) {
+                discrete.gamma[(row, input)] = 0.0;
+            }
+        }
+    }
+    for output in 0..system.c.nrows() {
+        let output_sees = |state: usize| {
+            (0..n).any(|entry| system.c[(output, entry)] != 0.0 && reach[(entry, state)])
+        };
+        for state in 0..n {
+            if !output_sees(state) {
+                discrete.c[(output, state)] = 0.0;
+            }
+        }
+        for input in 0..system.b.ncols() {
+            let through_states =
+                (0..n).any(|state| output_sees(state) && system.b[(state, input)] != 0.0);
+            if !through_states && system.d[(output, input)] == 0.0 {
+                discrete.d[(output, input)] = 0.0;
+            }
+        }
+    }
+}
+
+/// Exact zero-order-hold discretisation through the augmented matrix exponential.
+pub fn zero_order_hold(system: &ContinuousSystem, sample_time: f64) -> DiscreteSystem {
+    let n_states = system.a.nrows();
+    let n_inputs = system.b.ncols();
+    let mut augmented = DMatrix::<f64>::zeros(n_states + n_inputs, n_states + n_inputs);
+    augmented
+        .view_mut((0, 0), (n_states, n_states))
+        .copy_from(&(&system.a * sample_time));
+    augmented
+        .view_mut((0, n_states), (n_states, n_inputs))
+        .copy_from(&(&system.b * sample_time));
+    let exponential = augmented.exp();
+    DiscreteSystem {
+        phi: exponential.view((0, 0), (n_states, n_states)).into_owned(),
+        gamma: exponential
+            .view((0, n_states), (n_states, n_inputs))
+            .into_owned(),
+        c: system.c.clone(),
+        d: system.d.clone(),
+    }
+}
+
+/// Bilinear (Tustin) discretisation with the output correction that keeps `y` exact at DC.
+pub fn tustin(
+    system: &ContinuousSystem,
+    sample_time: f64,
+) -> Result<DiscreteSystem, DiscretizeError> {
+    let n_states = system.a.nrows();
+    let identity = DMatrix::<f64>::identity(n_states, n_states);
+    let half_step = &system.a * (sample_time / 2.0);
+    let w = (&identity - &half_step)
+        .try_inverse()
+        .ok_or(DiscretizeError::SingularTustinMatrix)?;
+    let phi = &w * (&identity + &half_step);
+    let gamma = &w * &system.b * sample_time;
+    let c = &system.c * &w;
+    let d = &system.d + &system.c * &w * &system.b * (sample_time / 2.0);
+    Ok(DiscreteSystem { phi, gamma, c, d })
+}
+
+/// Eigenvalue moduli of `phi` (the discrete poles' distances from the origin).
+pub fn pole_moduli(phi: &DMatrix<f64>) -> Vec<f64> {
+    if phi.nrows() == 0 {
+        return Vec::new();
+    }
+    phi.complex_eigenvalues()
+        .iter()
+        .map(|eigenvalue| eigenvalue.norm())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn scalar_lag(bandwidth: f64) -> ContinuousSystem {
+        ContinuousSystem {
+            a: DMatrix::from_element(1, 1, -bandwidth),
+            b: DMatrix::from_element(1, 1, bandwidth),
+            c: DMatrix::from_element(1, 1, 1.0),
+            d: DMatrix::zeros(1, 1),
+        }
+    }
+
+    #[test]
+    fn zoh_of_first_order_lag_matches_closed_form() {
+        let discrete = zero_order_hold(&scalar_lag(100.0), 1e-3);
+        let a = (-0.1_f64).exp();
+        assert_relative_eq!(discrete.phi[(0, 0)], a, max_relative = 1e-15);
+        assert_relative_eq!(discrete.gamma[(0, 0)], 1.0 - a, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn zoh_folds_a_stiff_pole_instead_of_diverging() {
+        let discrete = zero_order_hold(&scalar_lag(2e4), 1e-3);
+        assert_relative_eq!(discrete.phi[(0, 0)], (-20.0_f64).exp(), max_relative = 1e-9);
+        assert_relative_eq!(
+            discrete.gamma[(0, 0)],
+            1.0 - (-20.0_f64).exp(),
+            max_relative = 1e-15
+        );
+    }
+
+    #[test]
+    fn zoh_of_undamped_oscillator_is_a_rotation() {
+        // ẍ = −ω² x + u: Φ = [cos ωT, sin ωT/ω; −ω sin ωT, cos ωT],
+        // Γ = [(1 − cos ωT)/ω², sin ωT/ω].
+        let omega = 300.0;
+        let ts = 1e-3;
+        let system = ContinuousSystem {
+            a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -omega * omega, 0.0]),
+            b: DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            c: DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            d: DMatrix::zeros(1, 1),
+        };
+        let discrete = zero_order_hold(&system, ts);
+        let (sin, cos) = (omega * ts).sin_cos();
+        assert_relative_eq!(discrete.phi[(0, 0)], cos, max_relative = 1e-13);
+        assert_relative_eq!(discrete.phi[(0, 1)], sin / omega, max_relative = 1e-13);
+        assert_relative_eq!(discrete.phi[(1, 0)], -omega * sin, max_relative = 1e-13);
+        assert_relative_eq!(
+            discrete.gamma[(0, 0)],
+            (1.0 - cos) / (omega * omega),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(discrete.gamma[(1, 0)], sin / omega, max_relative = 1e-13);
+    }
+
+    #[test]
+    fn tustin_of_first_order_lag_matches_bilinear_formula() {
+        let g = 100.0;
+        let ts = 1e-3;
+        let discrete = tustin(&scalar_lag(g), ts).expect("regular");
+        let w = 1.0 / (1.0 + g * ts / 2.0);
+        assert_relative_eq!(
+            discrete.phi[(0, 0)],
+            w * (1.0 - g * ts / 2.0),
+            max_relative = 1e-15
+        );
+        assert_relative_eq!(discrete.gamma[(0, 0)], w * g * ts, max_relative = 1e-15);
+        assert_relative_eq!(discrete.c[(0, 0)], w, max_relative = 1e-15);
+        assert_relative_eq!(discrete.d[(0, 0)], w * g * ts / 2.0, max_relative = 1e-15);
+        // DC gain of the continuous lag is 1; the corrected discrete map keeps it.
+        let dc = discrete.c[(0, 0)] * discrete.gamma[(0, 0)] / (1.0 - discrete.phi[(0, 0)])
+            + discrete.d[(0, 0)];
+        assert_relative_eq!(dc, 1.0, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn tustin_reports_a_pole_at_two_over_ts() {
+        let ts = 1e-3;
+        let system = ContinuousSystem {
+            a: DMatrix::from_element(1, 1, 2.0 / ts),
+            ..scalar_lag(1.0)
+        };
+        assert_eq!(
+            tustin(&system, ts),
+            Err(DiscretizeError::SingularTustinMatrix)
+        );
+    }
+
+    #[test]
+    fn structural_zeros_of_a_triangular_system_are_exact() {
+        // A stiff lower-triangular cascade: exp(A Ts) is lower triangular in exact arithmetic.
+        let system = ContinuousSystem {
+            a: DMatrix::from_row_slice(3, 3, &[-2e4, 0.0, 0.0, 300.0, -2e3, 0.0, 0.0, 4e6, -2e3]),
+            b: DMatrix::from_row_slice(3, 2, &[1e4, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            c: DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]),
+            d: DMatrix::zeros(1, 2),
+        };
+        for method in [Discretization::Zoh, Discretization::Tustin] {
+            let discrete = discretize(&system, 1e-3, method).expect("discretises");
+            for row in 0..3 {
+                for column in row + 1..3 {
+                    assert_eq!(discrete.phi[(row, column)], 0.0);
+                }
+            }
+            assert_eq!(
+                discrete
+                    .gamma
+                    .column(1)
+                    .iter()
+                    .filter(|value| **value != 0.0)
+                    .count(),
+                0
+            );
+            assert!(
+                discrete.gamma[(2, 0)] != 0.0,
+                "the cascade does reach the last state"
+            );
+        }
+    }
+
+    #[test]
+    fn pole_moduli_of_rotation_are_one() {
+        let phi = DMatrix::from_row_slice(2, 2, &[0.6, -0.8, 0.8, 0.6]);
+        for modulus in pole_moduli(&phi) {
+            assert_relative_eq!(modulus, 1.0, max_relative = 1e-14);
+        }
+    }
+}

@@ -1,0 +1,295 @@
+//! Every chain model in `models/`, through the parser: snapshots of the generated crate source
+//! and README, determinism, and the located diagnostics of models that cannot be generated.
+
+use std::path::Path;
+
+use plantc_codegen::{EmitOptions, Float, generate, operation_counts};
+use plantc_dsl::ir::{MassId, Model, Plant};
+use plantc_dsl::{Compiled, SourceMap};
+
+fn compile(source: &str) -> (Model, SourceMap) {
+    let Compiled {
+        model,
+        source_map,
+        diagnostics,
+    } = plantc_dsl::compile(source);
+    let model = model.unwrap_or_else(|| panic!("model does not compile: {diagnostics:?}"));
+    (model, source_map)
+}
+
+fn options(path: &str, float: Float, module: bool) -> EmitOptions {
+    EmitOptions {
+        float,
+        module,
+        model_path: path.to_owned(),
+    }
+}
+
+fn three_inertia_source() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/three-inertia.plant");
+    std::fs::read_to_string(path).expect("three-inertia model")
+}
+
+#[test]
+fn generated_source_of_every_chain_model() {
+    insta::glob!("../../models", "*.plant", |path| {
+        let source = std::fs::read_to_string(path).expect("readable model");
+        let (model, source_map) = compile(&source);
+        if !matches!(model.plant, Plant::Chain(_)) {
+            return;
+        }
+        let file_name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let shown = format!("models/{file_name}");
+        let generated =
+            generate(&model, &source_map, &options(&shown, Float::F64, false)).expect("generates");
+        insta::assert_snapshot!("lib_rs", generated.lib_rs);
+        insta::assert_snapshot!("readme", generated.readme);
+        insta::assert_snapshot!("cargo_toml", generated.cargo_toml);
+    });
+}
+
+#[test]
+fn single_precision_and_module_mode_of_every_chain_model_format() {
+    for entry in
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../models")).expect("models")
+    {
+        let path = entry.expect("entry").path();
+        if path
+            .extension()
+            .is_none_or(|extension| extension != "plant")
+        {
+            continue;
+        }
+        let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
+        if !matches!(model.plant, Plant::Chain(_)) {
+            continue;
+        }
+        let generated = generate(&model, &source_map, &options("m.plant", Float::F32, true))
+            .expect("generates");
+        assert!(
+            !generated.lib_rs.contains("#!["),
+            "{}: inner attribute in module mode",
+            path.display()
+        );
+        let code: Vec<&str> = generated
+            .lib_rs
+            .lines()
+            .filter(|line| !line.trim_start().starts_with("//"))
+            .collect();
+        assert!(
+            code.iter().all(|line| !line.contains("f64")),
+            "{}: f64 in single precision",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn the_three_inertia_loop_costs_what_its_parts_cost() {
+    let (model, source_map) = compile(&three_inertia_source());
+    let counts = operation_counts(&model, &source_map).expect("counts");
+    let controller = counts
+        .iter()
+        .find(|entry| entry.function == "Controller::step")
+        .expect("controller");
+    let position = counts
+        .iter()
+        .find(|entry| entry.function == "PositionObserver::step")
+        .expect("position");
+    // 7 states, 2 inputs, 3 outputs. Φ is lower triangular (28 entries at most) and exact
+    // zeros are skipped, so the recursive observer costs well under a dense 7 × 7 update.
+    assert!(
+        position.count.multiplications < 49 + 14 + 21,
+        "{:?}",
+        position.count
+    );
+    assert!(controller.count.flops() < 400, "{:?}", controller.count);
+    assert_eq!(controller.count.divisions, 0, "no division at run time");
+}
+
+fn render(diagnostics: &[plantc_dsl::Diagnostic], source: &str) -> String {
+    plantc_dsl::diag::render(diagnostics, "model.plant", source, false)
+}
+
+#[test]
+fn a_pid_target_that_names_no_mass_is_a_located_error() {
+    let source = three_inertia_source();
+    let (mut model, source_map) = compile(&source);
+    if let Plant::Chain(chain) = &mut model.plant
+        && let Some(pid) = &mut chain.pid
+    {
+        pid.target = MassId(7);
+    }
+    let diagnostics = generate(&model, &source_map, &options("m.plant", Float::F64, false))
+        .expect_err("rejected");
+    assert_eq!(diagnostics[0].code, "E0505");
+    let rendered = render(&diagnostics, &source);
+    assert!(rendered.contains("target = m3"), "{rendered}");
+}
+
+#[test]
+fn an_unstable_discretisation_is_a_located_error() {
+    // Invalid IR (the front end rejects a negative bandwidth) must still give a diagnostic,
+    // never a panic or an unstable filter.
+    let source = three_inertia_source();
+    let (mut model, source_map) = compile(&source);
+    if let Plant::Chain(chain) = &mut model.plant
+        && let Some(observer) = &mut chain.observers.disturbance
+    {
+        observer.bandwidth = -100.0;
+    }
+    let diagnostics = generate(&model, &source_map, &options("m.plant", Float::F64, false))
+        .expect_err("rejected");
+    assert_eq!(diagnostics[0].code, "E0501");
+    let rendered = render(&diagnostics, &source);
+    assert!(rendered.contains("observer disturbance"), "{rendered}");
+}
+
+/// One undamped mass whose mode sits exactly at the Nyquist frequency: sampled, its state
+/// transition is `−I`, and the reaction torque cannot tell position from velocity.
+const ALIASED_CHAIN: &str = r#"
+chain "aliased" {
+    sample_time = 1 ms;
+    actuator motor {
+        inertia = 1e-4 kg*m^2;
+        torque_constant = 0.1 N*m/A;
+    }
+    mass load { inertia = 1e-3 kg*m^2; }
+    coupling motor load {
+        stiffness = 9869.604401089358 N*m/rad;
+        damping = 0 N*m*s/rad;
+    }
+    output = load;
+    observer reaction_torque { bandwidth = 100 rad/s; }
+    observer model {
+        method = kalman;
+        process_noise = 1 mN*m;
+        measurement_noise = 0.2 mN*m;
+    }
+}
+"#;
+
+#[test]
+fn an_unobservable_model_observer_is_a_located_error() {
+    let compiled = plantc_dsl::compile(ALIASED_CHAIN);
+    let Some(model) = compiled.model else {
+        panic!(
+            "front end rejected the aliased chain: {}",
+            render(&compiled.diagnostics, ALIASED_CHAIN)
+        );
+    };
+    let diagnostics = generate(
+        &model,
+        &compiled.source_map,
+        &options("m.plant", Float::F64, false),
+    )
+    .expect_err("rejected");
+    assert_eq!(diagnostics[0].code, "E0502");
+    let rendered = render(&diagnostics, ALIASED_CHAIN);
+    insta::assert_snapshot!(rendered);
+}
+
+#[test]
+fn a_high_bandwidth_is_a_warning_and_still_generates() {
+    let source = three_inertia_source();
+    let (model, source_map) = compile(&source);
+    let generated =
+        generate(&model, &source_map, &options("m.plant", Float::F64, false)).expect("generates");
+    let rendered = render(&generated.warnings, &source);
+    insta::assert_snapshot!(rendered);
+}
+
+#[test]
+fn operation_counts_cover_manipulators_too() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/two-link-arm.plant");
+    let (model, source_map) = compile(&std::fs::read_to_string(path).expect("two-link arm"));
+    let counts = operation_counts(&model, &source_map).expect("counts");
+    assert!(
+        counts
+            .iter()
+            .any(|entry| entry.function.contains("mass_matrix") && entry.count.flops() > 0),
+        "{counts:?}"
+    );
+}
+
+/// Every index expression `name[…]` in `code` uses an integer literal.
+fn runtime_indices(code: &str) -> Vec<String> {
+    let bytes = code.as_bytes();
+    let mut found = Vec::new();
+    for (position, _) in code.match_indices('[') {
+        let preceded_by_name = position > 0 && {
+            let previous = bytes[position - 1];
+            previous.is_ascii_alphanumeric() || previous == b'_' || previous == b')'
+        };
+        if !preceded_by_name {
+            continue;
+        }
+        let inside: String = code[position + 1..]
+            .chars()
+            .take_while(|c| *c != ']')
+            .collect();
+        if !inside.trim().chars().all(|c| c.is_ascii_digit()) {
+            found.push(inside);
+        }
+    }
+    found
+}
+
+#[test]
+fn generated_chain_code_has_no_panicking_or_unsafe_operation() {
+    // The scanner itself: literal indices and array types pass, a variable index does not.
+    assert_eq!(
+        runtime_indices("a[i] + b[0] + c()[2]; let x: [f64; 3] = [0.0; 3];"),
+        vec!["i".to_owned()]
+    );
+    for entry in
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../models")).expect("models")
+    {
+        let path = entry.expect("entry").path();
+        if path
+            .extension()
+            .is_none_or(|extension| extension != "plant")
+        {
+            continue;
+        }
+        let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
+        if !matches!(model.plant, Plant::Chain(_)) {
+            continue;
+        }
+        for float in [Float::F64, Float::F32] {
+            let generated = generate(&model, &source_map, &options("m.plant", float, false))
+                .expect("generates");
+            let code: String = generated
+                .lib_rs
+                .lines()
+                .filter(|line| !line.trim_start().starts_with("//"))
+                .collect::<Vec<_>>()
+                .join("\n");
+            for forbidden in [
+                "unwrap",
+                "expect(",
+                "panic!",
+                "unsafe {",
+                "unreachable!",
+                " / ",
+                "std::",
+                "alloc::",
+            ] {
+                assert!(
+                    !code.contains(forbidden),
+                    "{}: generated code contains `{forbidden}`",
+                    path.display()
+                );
+            }
+            assert_eq!(
+                runtime_indices(&code),
+                Vec::<String>::new(),
+                "{}: runtime index",
+                path.display()
+            );
+        }
+    }
+}

@@ -1,0 +1,223 @@
+//! Generates code for every model in `models/` and makes it available to the tests.
+//!
+//! For each `models/*.plant` (the corpus; `models/fail/` and subdirectories are not included)
+//! the model is compiled with `plantc_dsl`, and `plantc_codegen::generate` emits it in module
+//! mode twice, in double and in single precision, into `OUT_DIR/f64/<name>.rs` and
+//! `OUT_DIR/f32/<name>.rs`, where `<name>` is the model's name in snake_case. The file
+//! `OUT_DIR/generated_modules.rs` then declares
+//!
+//! ```text
+//! pub mod generated     { pub mod <name> { include!(…/f64/<name>.rs) } … }
+//! pub mod generated_f32 { pub mod <name> { include!(…/f32/<name>.rs) } … }
+//! ```
+//!
+//! which `src/lib.rs` includes. The harness does not care about the plant kind: a manipulator
+//! module holds whatever `plantc_codegen` emits for it.
+//!
+//! So that adding a model adds tests, the same file defines two exported macros that call a
+//! test-writing macro once per model: `for_each_chain_model!(callback)` expands to
+//! `callback!(<name>, "<file>.plant", [<blocks>]);` for every chain, where `<blocks>` lists the
+//! generated blocks the model has (`disturbance`, `reaction_torque`, `position`, `model`,
+//! `controller`), and `for_each_manipulator_model!(callback)` to
+//! `callback!(<name>, "<file>.plant");` for every manipulator.
+//!
+//! A model that does not compile or generate fails the build with its rendered diagnostics;
+//! warnings become `cargo:warning=` lines.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use plantc_codegen::{EmitOptions, Float};
+
+fn main() -> ExitCode {
+    let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    let models_directory = manifest.join("..").join("models");
+    let out_directory = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
+    for watched in ["../models", "../codegen/src", "../dsl/src"] {
+        println!("cargo:rerun-if-changed={watched}");
+    }
+    match generate_all(&models_directory, &out_directory) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("{message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn model_files(directory: &Path) -> Result<Vec<PathBuf>, String> {
+    let entries = std::fs::read_dir(directory)
+        .map_err(|error| format!("cannot list {}: {error}", directory.display()))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(Result::ok)
+        .map(|entry| entry.path())
+        .filter(|path| {
+            path.is_file()
+                && path
+                    .extension()
+                    .is_some_and(|extension| extension == "plant")
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), String> {
+    let mut failures = String::new();
+    let mut modules: Vec<String> = Vec::new();
+    let mut chain_calls = String::new();
+    let mut manipulator_calls = String::new();
+    for float in ["f64", "f32"] {
+        std::fs::create_dir_all(out_directory.join(float)).map_err(|error| error.to_string())?;
+    }
+    for path in model_files(models_directory)? {
+        let file_name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let shown = format!("models/{file_name}");
+        let source = std::fs::read_to_string(&path)
+            .map_err(|error| format!("cannot read {shown}: {error}"))?;
+        let compiled = plantc_dsl::compile(&source);
+        report_warnings(&compiled.diagnostics, &shown);
+        let Some(model) = compiled.model else {
+            failures.push_str(&plantc_dsl::diag::render(
+                &compiled.diagnostics,
+                &shown,
+                &source,
+                false,
+            ));
+            continue;
+        };
+        let module_name = plantc_codegen::emit::ident::snake_case(&model.name);
+        if modules.contains(&module_name) {
+            let _ = writeln!(
+                failures,
+                "{shown}: a second model is called `{}`",
+                model.name
+            );
+            continue;
+        }
+        for (float, folder) in [(Float::F64, "f64"), (Float::F32, "f32")] {
+            let options = EmitOptions {
+                float,
+                module: true,
+                model_path: shown.clone(),
+            };
+            match plantc_codegen::generate(&model, &compiled.source_map, &options) {
+                Ok(generated) => {
+                    if float == Float::F64 {
+                        report_warnings(&generated.warnings, &shown);
+                    }
+                    let target = out_directory.join(folder).join(format!("{module_name}.rs"));
+                    std::fs::write(&target, generated.lib_rs)
+                        .map_err(|error| format!("cannot write {}: {error}", target.display()))?;
+                }
+                Err(diagnostics) => {
+                    failures.push_str(&plantc_dsl::diag::render(
+                        &diagnostics,
+                        &shown,
+                        &source,
+                        false,
+                    ));
+                }
+            }
+        }
+        match &model.plant {
+            plantc_dsl::ir::Plant::Chain(chain) => {
+                let observers = &chain.observers;
+                let blocks: Vec<&str> = [
+                    (observers.disturbance.is_some(), "disturbance"),
+                    (observers.reaction_torque.is_some(), "reaction_torque"),
+                    (observers.position.is_some(), "position"),
+                    (observers.model.is_some(), "model"),
+                    (chain.pid.is_some(), "controller"),
+                ]
+                .into_iter()
+                .filter_map(|(present, name)| present.then_some(name))
+                .collect();
+                let _ = writeln!(
+                    chain_calls,
+                    "        $callback!({module_name}, \"{file_name}\", [{}]);",
+                    blocks.join(", ")
+                );
+            }
+            plantc_dsl::ir::Plant::Manipulator(_) => {
+                let _ = writeln!(
+                    manipulator_calls,
+                    "        $callback!({module_name}, \"{file_name}\");"
+                );
+            }
+        }
+        modules.push(module_name);
+    }
+    if !failures.is_empty() {
+        return Err(format!(
+            "plantc-tests: models in models/ do not generate:\n{failures}"
+        ));
+    }
+    let mut declarations = String::new();
+    for (parent, folder, precision) in [
+        ("generated", "f64", "double"),
+        ("generated_f32", "f32", "single"),
+    ] {
+        let _ = writeln!(
+            declarations,
+            "/// Code generated in {precision} precision for every model in `models/`."
+        );
+        let _ = writeln!(declarations, "pub mod {parent} {{");
+        for module in &modules {
+            let _ = writeln!(declarations, "    /// Generated from the model `{module}`.");
+            let _ = writeln!(
+                declarations,
+                "    #[allow(clippy::excessive_precision, clippy::unreadable_literal)]"
+            );
+            let _ = writeln!(declarations, "    pub mod {module} {{");
+            let _ = writeln!(
+                declarations,
+                "        include!(concat!(env!(\"OUT_DIR\"), \"/{folder}/{module}.rs\"));"
+            );
+            let _ = writeln!(declarations, "    }}");
+        }
+        let _ = writeln!(declarations, "}}");
+    }
+    for (name, calls, shape) in [
+        (
+            "for_each_chain_model",
+            &chain_calls,
+            "`$callback!(<module>, \"<file>.plant\", [<blocks>]);`",
+        ),
+        (
+            "for_each_manipulator_model",
+            &manipulator_calls,
+            "`$callback!(<module>, \"<file>.plant\");`",
+        ),
+    ] {
+        let _ = writeln!(
+            declarations,
+            "/// Expands to {shape} once per model of this kind in `models/`."
+        );
+        let _ = writeln!(declarations, "#[macro_export]");
+        let _ = writeln!(declarations, "macro_rules! {name} {{");
+        let _ = writeln!(declarations, "    ($callback:ident) => {{");
+        declarations.push_str(calls);
+        let _ = writeln!(declarations, "    }};");
+        let _ = writeln!(declarations, "}}");
+    }
+    let target = out_directory.join("generated_modules.rs");
+    std::fs::write(&target, declarations)
+        .map_err(|error| format!("cannot write {}: {error}", target.display()))
+}
+
+fn report_warnings(diagnostics: &[plantc_dsl::Diagnostic], shown: &str) {
+    for diagnostic in diagnostics
+        .iter()
+        .filter(|diagnostic| !diagnostic.is_error())
+    {
+        println!(
+            "cargo:warning={shown}: {} [{}]",
+            diagnostic.message, diagnostic.code
+        );
+    }
+}

@@ -1,0 +1,167 @@
+//! The single-precision build of every chain model against the double-precision build of the
+//! same generated code, on the same seeded inputs.
+//!
+//! This is not a lockstep test: `f32` carries about 7 significant digits, and a filter whose
+//! poles sit near 1 accumulates rounding, so each block gets a tolerance, relative to the
+//! output's peak over the run, that is stated with its reason below. What the test proves is
+//! that the `f32` code is the same algorithm (not, say, a transposed matrix) and that its
+//! accuracy is what single precision allows.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const STEPS: usize = 4000;
+
+/// Largest `|single − double|` relative to the peak `|double|`.
+fn normalised_error(single: &[f32], double: &[f64]) -> f64 {
+    let peak = double
+        .iter()
+        .fold(0.0_f64, |peak, value| peak.max(value.abs()));
+    let worst = single.iter().zip(double).fold(0.0_f64, |worst, (s, d)| {
+        worst.max((f64::from(*s) - d).abs())
+    });
+    worst / peak
+}
+
+/// Smooth seeded inputs: `(current, motor_position, motor_velocity, reaction_torque)`.
+fn inputs(seed: u64) -> Vec<(f64, f64, f64, f64)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut velocity, mut position, mut torque) = (0.0_f64, 0.0_f64, 0.0_f64);
+    (0..STEPS)
+        .map(|_| {
+            velocity = (velocity + rng.gen_range(-0.5..0.5)).clamp(-20.0, 20.0);
+            position += velocity * 1e-3;
+            torque = (torque + rng.gen_range(-0.002..0.002)).clamp(-0.1, 0.1);
+            (rng.gen_range(-1.0..1.0), position, velocity, torque)
+        })
+        .collect()
+}
+
+macro_rules! single_precision_test {
+    (disturbance) => {
+        #[test]
+        fn disturbance_observer_in_single_precision() {
+            // One state with pole < 1: rounding does not accumulate beyond a few ulps of the
+            // state, which is of the size of the output.
+            let (mut single, mut double) = (
+                single::DisturbanceObserver::new(),
+                double::DisturbanceObserver::new(),
+            );
+            let (mut ours, mut reference) = (Vec::new(), Vec::new());
+            for (current, _, velocity, _) in inputs(1) {
+                ours.push(single.step(current as f32, velocity as f32));
+                reference.push(double.step(current, velocity));
+            }
+            let error = normalised_error(&ours, &reference);
+            eprintln!("DisturbanceObserver f32 error {error:.2e} of peak");
+            assert!(error < 1e-5, "{error:e}");
+        }
+    };
+    (reaction_torque) => {
+        #[test]
+        fn reaction_torque_observer_in_single_precision() {
+            let (mut single, mut double) = (
+                single::ReactionTorqueObserver::new(),
+                double::ReactionTorqueObserver::new(),
+            );
+            let (mut ours, mut reference) = (Vec::new(), Vec::new());
+            for (current, _, velocity, _) in inputs(2) {
+                ours.push(single.step(current as f32, velocity as f32));
+                reference.push(double.step(current, velocity));
+            }
+            let error = normalised_error(&ours, &reference);
+            eprintln!("ReactionTorqueObserver f32 error {error:.2e} of peak");
+            assert!(error < 1e-5, "{error:e}");
+        }
+    };
+    (position) => {
+        #[test]
+        fn position_observer_in_single_precision() {
+            // The derivative filters hold absolute angles and differentiate them twice, so the
+            // rounding of θ (≈ 1e-7 θ) is amplified by g_d²·J: the estimate keeps only a few
+            // digits: measured 1.4e-4 of the peak for the three-inertia chain. The bound keeps a
+            // factor of 7 over that, and documents that the recursive observer is the block to
+            // keep in f64 on an FPU that has it.
+            let (mut single, mut double) = (
+                single::PositionObserver::new(),
+                double::PositionObserver::new(),
+            );
+            let (mut ours, mut reference) = (Vec::new(), Vec::new());
+            for (_, position, velocity, torque) in inputs(3) {
+                ours.extend(single.step(position as f32, velocity as f32, torque as f32));
+                reference.extend(double.step(position, velocity, torque));
+            }
+            let error = normalised_error(&ours, &reference);
+            eprintln!("PositionObserver f32 error {error:.2e} of peak");
+            assert!(error < 1e-3, "{error:e}");
+        }
+    };
+    (model) => {
+        #[test]
+        fn model_observer_in_single_precision() {
+            // Six states with poles within 1.5 % of the unit circle: rounding accumulates over
+            // about 1/(1 − 0.985) ≈ 70 steps, so up to about 100 ulps (1e-5) of the state;
+            // measured 9e-7.
+            let (mut single, mut double) =
+                (single::ModelObserver::new(), double::ModelObserver::new());
+            let (mut ours, mut reference) = (Vec::new(), Vec::new());
+            for (_, position, velocity, torque) in inputs(4) {
+                ours.extend(single.step(position as f32, velocity as f32, torque as f32));
+                reference.extend(double.step(position, velocity, torque));
+            }
+            let error = normalised_error(&ours, &reference);
+            eprintln!("ModelObserver f32 error {error:.2e} of peak");
+            assert!(error < 1e-5, "{error:e}");
+        }
+    };
+    (controller) => {
+        #[test]
+        fn controller_in_single_precision() {
+            let (mut single, mut double) = (single::Controller::new(), double::Controller::new());
+            let (mut ours, mut reference) = (Vec::new(), Vec::new());
+            for (current, position, velocity, _) in inputs(5) {
+                let output = single.step(
+                    &single::Measurement {
+                        current: current as f32,
+                        motor_position: position as f32,
+                        motor_velocity: velocity as f32,
+                    },
+                    0.5,
+                );
+                ours.push(output.current_ref);
+                let output = double.step(
+                    &double::Measurement {
+                        current,
+                        motor_position: position,
+                        motor_velocity: velocity,
+                    },
+                    0.5,
+                );
+                reference.push(output.current_ref);
+            }
+            let error = normalised_error(&ours, &reference);
+            eprintln!("Controller f32 current error {error:.2e} of peak");
+            // The command is a PID on the chosen position estimate, so it inherits that
+            // observer's accuracy (measured 3.4e-6 with the model observer); the bound allows
+            // the recursive observer's 1e-3 should a model choose it.
+            assert!(error < 1e-3, "{error:e}");
+        }
+    };
+}
+
+macro_rules! single_precision_tests {
+    ($module:ident, $file:literal, [$($block:ident),*]) => {
+        mod $module {
+            #[allow(unused_imports)]
+            use super::*;
+            #[allow(unused_imports)]
+            use plantc_tests::generated::$module as double;
+            #[allow(unused_imports)]
+            use plantc_tests::generated_f32::$module as single;
+
+            $(single_precision_test!($block);)*
+        }
+    };
+}
+
+plantc_tests::for_each_chain_model!(single_precision_tests);
