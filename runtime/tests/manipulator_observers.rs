@@ -1,0 +1,229 @@
+//! Observer tests in noise-free simulation: the joint disturbance observer's first-order step
+//! response, steady-state gravity estimation, and the torque estimator / task force estimate
+//! recovering a known tool force.
+
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use plantc_dsl::ir::{
+    AccelerationController, Discretization, Friction, Joint, JointKind, JointObserver, Link,
+    LinkId, Manipulator, ManipulatorObservers, Model, Motor, Plant, Tool, Transform,
+};
+use plantc_runtime::manipulator::Arm;
+use plantc_runtime::manipulator::control::{
+    JointAccelerationController, JointReference, is_near_singular, task_force_estimate,
+};
+use plantc_runtime::manipulator::fixtures::{manipulator_of, two_link_arm};
+use plantc_runtime::manipulator::simulation::ArmSimulation;
+
+const BANDWIDTH: f64 = 100.0;
+const SAMPLE_TIME: f64 = 1e-3;
+
+/// One revolute joint about z with gravity along −z (no gravity torque), no friction and the
+/// nominal inertia equal to the true, constant `M = I_zz + m r² + N² J_r = 0.06 kg·m²`, so
+/// the total disturbance `K_tn I − J_n q̈` is exactly the applied load.
+fn single_joint(discretization: Discretization) -> Model {
+    let inertia = 0.01 + 1.0 * 0.2 * 0.2 + 0.01;
+    Model {
+        name: "single-joint".into(),
+        sample_time: SAMPLE_TIME,
+        discretization,
+        plant: Plant::Manipulator(Manipulator {
+            gravity: [0.0, 0.0, -9.81],
+            joints: vec![Joint {
+                name: "only".into(),
+                kind: JointKind::Revolute,
+                origin: Transform::IDENTITY,
+                axis: [0.0, 0.0, 1.0],
+                limits: None,
+                motor: Motor {
+                    rotor_inertia: 0.01,
+                    torque_constant: 0.5,
+                    gear_ratio: 1.0,
+                    current_limit: f64::INFINITY,
+                    nominal_inertia: inertia,
+                    nominal_torque_constant: 0.5,
+                },
+                friction: Friction::NONE,
+            }],
+            links: vec![Link {
+                name: "rod".into(),
+                mass: 1.0,
+                center_of_mass: [0.2, 0.0, 0.0],
+                inertia: [[0.001, 0.0, 0.0], [0.0, 0.01, 0.0], [0.0, 0.0, 0.01]],
+            }],
+            tool: Tool {
+                link: LinkId(0),
+                origin: Transform::IDENTITY,
+            },
+            observers: ManipulatorObservers {
+                disturbance: Some(JointObserver {
+                    bandwidth: vec![BANDWIDTH],
+                }),
+                reaction_torque: None,
+            },
+            acceleration: Some(AccelerationController {
+                kp: vec![100.0],
+                kv: vec![20.0],
+            }),
+            force: None,
+        }),
+    }
+}
+
+fn hold_reference(positions: &[f64]) -> JointReference {
+    JointReference {
+        position: positions.to_vec(),
+        velocity: vec![0.0; positions.len()],
+        acceleration: vec![0.0; positions.len()],
+    }
+}
+
+#[test]
+fn disturbance_observer_tracks_a_step_load_with_a_first_order_response() {
+    for discretization in [Discretization::Zoh, Discretization::Tustin] {
+        let model = single_joint(discretization);
+        let manipulator = manipulator_of(&model).expect("manipulator");
+        let arm = Arm::new(manipulator);
+        let mut controller =
+            JointAccelerationController::new(&model, &arm, manipulator).expect("controller");
+        let mut simulation = ArmSimulation::new(&arm, &[0.0], SAMPLE_TIME, false, 1);
+        let (load, step_sample) = (1.5, 100usize);
+        let mut worst_deviation: f64 = 0.0;
+        let mut last_estimate = 0.0;
+        for sample in 0..2000 {
+            if sample == step_sample {
+                // A load torque opposes the motor: it enters the plant with a minus sign.
+                simulation.set_applied_joint_torque(&[-load]);
+            }
+            let measurement = simulation.measure();
+            let output = controller.step(&arm, &measurement, &hold_reference(&[0.0]));
+            let estimate = output.disturbance[0];
+            if sample <= step_sample {
+                assert!(
+                    estimate.abs() < 1e-12,
+                    "{discretization:?}: estimate {estimate} before the step"
+                );
+            } else {
+                let elapsed = (sample - step_sample) as f64 * SAMPLE_TIME;
+                let first_order = load * (1.0 - (-BANDWIDTH * elapsed).exp());
+                worst_deviation = worst_deviation.max((estimate - first_order).abs());
+            }
+            last_estimate = estimate;
+            simulation
+                .advance(&output.current_reference)
+                .expect("finite");
+        }
+        // The sampled observer sees the velocity only at the samples, while the continuous
+        // `LPF_g` acts on the whole waveform: the two differ by O(g Ts) of the step
+        // (g Ts = 0.1 here); 5 % of the load bounds it with margin.
+        assert!(
+            worst_deviation < 0.05 * load,
+            "{discretization:?}: deviation {worst_deviation}"
+        );
+        assert!(
+            (last_estimate - load).abs() < 1e-9 * load,
+            "{discretization:?}: final {last_estimate}"
+        );
+        println!(
+            "{discretization:?}: worst deviation from 1 − e^(−g t): {:.4} of the load",
+            worst_deviation / load
+        );
+    }
+}
+
+#[test]
+fn disturbance_observer_settles_on_the_gravity_torque_while_holding() {
+    let model = two_link_arm();
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let arm = Arm::new(manipulator);
+    let mut controller =
+        JointAccelerationController::new(&model, &arm, manipulator).expect("controller");
+    let hold = [0.4, 0.9];
+    let mut simulation = ArmSimulation::new(&arm, &hold, model.sample_time, false, 1);
+    let mut estimate = DVector::zeros(2);
+    for _ in 0..1000 {
+        let measurement = simulation.measure();
+        let output = controller.step(&arm, &measurement, &hold_reference(&hold));
+        estimate = output.disturbance;
+        simulation
+            .advance(&output.current_reference)
+            .expect("finite");
+    }
+    // At rest the disturbance is the gravity torque at the (slightly sagged) position.
+    let gravity = arm.gravity_torque(&simulation.positions());
+    assert!(
+        (&estimate - &gravity).abs().max() < 1e-6,
+        "estimate {estimate} vs gravity {gravity}"
+    );
+    let sag: f64 = simulation
+        .positions()
+        .iter()
+        .zip(hold)
+        .map(|(q, h)| (q - h).abs())
+        .fold(0.0, f64::max);
+    assert!(sag < 1e-6, "position error {sag} rad after 1 s of holding");
+}
+
+#[test]
+fn torque_estimator_and_task_force_estimate_recover_a_static_tool_force() {
+    let model = two_link_arm();
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let arm = Arm::new(manipulator);
+    let mut controller =
+        JointAccelerationController::new(&model, &arm, manipulator).expect("controller");
+    let hold = [0.5, 1.2];
+    let mut simulation = ArmSimulation::new(&arm, &hold, model.sample_time, false, 1);
+    // The environment pushes the tool with `environment_force`; the robot pushes back with
+    // the opposite force, which is what the estimate reports.
+    let environment_force = Vector6::new(3.0, -7.0, 0.0, 0.0, 0.0, 0.0);
+    let jacobian = arm.tool_jacobian(&hold);
+    let applied = jacobian.transpose() * environment_force;
+    simulation.set_applied_joint_torque(applied.as_slice());
+    let mut external_torque = DVector::zeros(2);
+    for _ in 0..1000 {
+        let measurement = simulation.measure();
+        let output = controller.step(&arm, &measurement, &hold_reference(&hold));
+        external_torque = output
+            .torque_estimate
+            .expect("estimator requested")
+            .external_torque;
+        simulation
+            .advance(&output.current_reference)
+            .expect("finite");
+    }
+    assert!(
+        (&external_torque + &applied).abs().max() < 1e-6,
+        "τ̂_ext {external_torque} vs {}",
+        -&applied
+    );
+    let positions = simulation.positions();
+    let task_rows = DMatrix::from_fn(2, 2, |row, column| {
+        arm.tool_jacobian(&positions)[(row, column)]
+    });
+    let (force, near_singular) = task_force_estimate(&task_rows, &external_torque, 0.01);
+    assert!(!near_singular);
+    // The damped inverse biases the estimate by about λ²/σ² (σ_min ≈ 0.27 here): 0.2 %.
+    let expected = Vector3::new(-3.0, 7.0, 0.0);
+    for axis in 0..2 {
+        assert!(
+            (force[axis] - expected[axis]).abs() < 3e-3 * 7.0,
+            "F̂ {force} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn straight_arm_is_flagged_near_singular() {
+    let arm = Arm::new(manipulator_of(&two_link_arm()).expect("manipulator"));
+    let rows =
+        |q: &[f64]| DMatrix::from_fn(2, 2, |row, column| arm.tool_jacobian(q)[(row, column)]);
+    assert!(is_near_singular(&rows(&[0.3, 0.0]), 0.01));
+    assert!(is_near_singular(&rows(&[0.3, 0.005]), 0.01));
+    assert!(!is_near_singular(&rows(&[0.3, 0.5]), 0.01));
+    let (force, flagged) = task_force_estimate(
+        &rows(&[0.3, 0.0]),
+        &DVector::from_column_slice(&[1.0, 0.5]),
+        0.01,
+    );
+    assert!(flagged);
+    assert!(force.iter().all(|value| value.is_finite()));
+}

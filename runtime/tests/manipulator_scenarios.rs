@@ -1,0 +1,460 @@
+//! Every manipulator scenario of every manipulator model (the Rust fixtures and every
+//! manipulator in `models/*.plant`) runs at a reduced duration, and its summary stays within
+//! bounds that would catch a regression. The bounds and the figures measured when they were
+//! set are written next to each assertion.
+
+use std::path::Path;
+
+use plantc_dsl::ir::{Model, Plant};
+use plantc_runtime::manipulator::Arm;
+use plantc_runtime::manipulator::fixtures::{
+    manipulator_of, spatial_three_joint_arm, two_link_arm,
+};
+use plantc_runtime::manipulator::scenarios;
+use plantc_runtime::scenario::{Outcome, RunOptions, ScenarioError};
+use plantc_runtime::trace::Summary;
+
+/// Reduced durations, s: constant velocity (the fit window starts at 0.6 s) for arms of up to
+/// three joints and for larger arms (which only check tracking and, where the window is long
+/// enough, the fit), force step, force sine. The larger arms are shorter because the
+/// unoptimised test build simulates a 7-joint arm at about 6 wall seconds per simulated second.
+const CONSTANT_VELOCITY_DURATION: f64 = 1.5;
+const CONSTANT_VELOCITY_DURATION_LARGE_ARM: f64 = 0.8;
+const FORCE_STEP_DURATION: f64 = 1.0;
+const FORCE_SINE_DURATION: f64 = 2.0;
+/// Shortest travel of a revolute joint inside the fit window for which the fit accuracy is
+/// asserted, rad. Over less than about half a turn `cos q` and the constant are nearly
+/// collinear, and the fit trades friction against gravity (measured at 0.9 rad: 60 % friction
+/// error on the two-link shoulder, noise-free); the full sweeps are checked separately.
+const MIN_CHECKED_FIT_SPAN: f64 = 3.0;
+
+fn run(model: &Model, name: &str, duration: Option<f64>, realistic: bool) -> Outcome {
+    let manipulator = manipulator_of(model).expect("manipulator");
+    let options = RunOptions {
+        duration,
+        realistic_sensors: realistic,
+        seed: 7,
+        progress: None,
+    };
+    scenarios::run(model, manipulator, name, &options)
+        .unwrap_or_else(|error| panic!("{}: {name}: {error}", model.name))
+}
+
+fn figure(summary: &Summary, key: &str) -> f64 {
+    *summary
+        .get(key)
+        .unwrap_or_else(|| panic!("summary lacks {key}: {summary:?}"))
+}
+
+/// A manipulator model of `models/`, compiled by the front end.
+fn model_file(file_name: &str) -> Model {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models")
+        .join(file_name);
+    let text = std::fs::read_to_string(&path).expect("model text");
+    plantc_dsl::compile(&text)
+        .model
+        .unwrap_or_else(|| panic!("{} does not compile", path.display()))
+}
+
+/// Every manipulator model file in `models/`, so that adding one adds it to the tests below.
+fn manipulator_model_files() -> Vec<String> {
+    let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
+    let mut names: Vec<String> = std::fs::read_dir(&directory)
+        .expect("models directory")
+        .filter_map(|entry| entry.ok().map(|entry| entry.path()))
+        .filter(|path| {
+            path.extension()
+                .is_some_and(|extension| extension == "plant")
+        })
+        .filter_map(|path| {
+            path.file_name()
+                .map(|name| name.to_string_lossy().into_owned())
+        })
+        .filter(|name| matches!(model_file(name).plant, Plant::Manipulator(_)))
+        .collect();
+    names.sort();
+    names
+}
+
+fn check_constant_velocity(model: &Model, name: &str, summary: &Summary, realistic: bool) {
+    let label = format!("{} {name} (realistic: {realistic})", model.name);
+    let velocity = figure(summary, "velocity_command");
+    // Measured ≤ 2.6e-3·ω (UR5 joint 1 just after the ramp) and ≤ 1.4e-3·ω realistic.
+    assert!(
+        figure(summary, "velocity_rms_error") < 5e-3 * velocity,
+        "{label}: {summary:?}"
+    );
+    let friction_true = figure(summary, "friction_true");
+    if !realistic {
+        // The estimate lags the truth by 1/g: the RMS error of a sinusoid A cos(ωt) through
+        // LPF_g is about A ω/(g √2) ≈ 0.0035 A here. Measured ≤ 0.3 N·m (UR5 joint 2).
+        let amplitude = summary
+            .get("gravity_amplitude_true")
+            .copied()
+            .unwrap_or(0.0);
+        let scale = amplitude + friction_true.abs();
+        assert!(
+            figure(summary, "disturbance_rms_error") < 0.01 * scale + 0.01,
+            "{label}: {summary:?}"
+        );
+    }
+    let prismatic = summary.contains_key("gravity_constant_true");
+    if !prismatic && figure(summary, "fit_span") < MIN_CHECKED_FIT_SPAN {
+        return;
+    }
+    // Measured ≤ 0.2 % on full sweeps (two-link, realistic) and 0.03 % (prismatic, noise-free).
+    assert!(
+        figure(summary, "friction_error") <= 0.02 * friction_true.abs() + 0.005,
+        "{label}: friction {summary:?}"
+    );
+    if let Some(&amplitude) = summary.get("gravity_amplitude_true") {
+        if amplitude > 1.0 {
+            // Paper-reproduction target of issue 5: within 2 %. Measured ≤ 1.2e-4.
+            assert!(
+                figure(summary, "gravity_amplitude_relative_error") < 0.02,
+                "{label}: gravity {summary:?}"
+            );
+        }
+    }
+}
+
+fn check_force_step(model: &Model, summary: &Summary, realistic: bool) {
+    let label = format!("{} force-step (realistic: {realistic})", model.name);
+    assert_eq!(figure(summary, "near_singular_fraction"), 0.0, "{label}");
+    // Measured noise-free 0.00016–0.0086, realistic 0.027 (two-link) and 0.065 (three-DOF).
+    let estimate_bound = if realistic { 0.1 } else { 0.015 };
+    assert!(
+        figure(summary, "force_estimate_rms_error_relative") < estimate_bound,
+        "{label}: {summary:?}"
+    );
+    // Measured ≤ 0.0095 (tracking of the true force after the transient).
+    assert!(
+        figure(summary, "force_tracking_rms_error_relative") < 0.02,
+        "{label}: {summary:?}"
+    );
+    assert!(
+        (figure(summary, "final_force_true") + 10.0).abs() < 0.2,
+        "{label}: {summary:?}"
+    );
+    // Measured 0.053–0.113 s.
+    assert!(
+        figure(summary, "settling_time") < 0.25,
+        "{label}: {summary:?}"
+    );
+    // Over the step itself the filtered estimate lags the contact force: measured 0.80–0.87.
+    assert!(
+        figure(summary, "force_correlation") > 0.75,
+        "{label}: {summary:?}"
+    );
+}
+
+fn check_force_sine(model: &Model, summary: &Summary, realistic: bool) {
+    let label = format!("{} force-sine (realistic: {realistic})", model.name);
+    assert_eq!(figure(summary, "near_singular_fraction"), 0.0, "{label}");
+    // Measured noise-free ≥ 0.9987; realistic 0.996 (two-link), 0.981 (three-DOF).
+    let correlation_bound = if realistic { 0.97 } else { 0.995 };
+    assert!(
+        figure(summary, "force_correlation") > correlation_bound,
+        "{label}: {summary:?}"
+    );
+    // Relative to the 5 N sine amplitude. Noise-free the 1/g lag alone gives
+    // (ω/g)/√2 = 2.2 %; measured 2.8–3.5 %. Realistic: 6.3 % (two-link), 14 % (three-DOF),
+    // dominated by the differenced-velocity quantisation through g J_n q̇.
+    let estimate_bound = if realistic { 0.2 } else { 0.04 };
+    assert!(
+        figure(summary, "force_estimate_rms_error_relative") < estimate_bound,
+        "{label}: {summary:?}"
+    );
+    // Measured 1.8–5.6 %.
+    assert!(
+        figure(summary, "force_tracking_rms_error_relative") < 0.08,
+        "{label}: {summary:?}"
+    );
+}
+
+fn run_every_scenario(model: &Model, realistic: bool) {
+    let manipulator = manipulator_of(model).expect("manipulator");
+    for info in scenarios::list_for(manipulator) {
+        let duration = match info.name {
+            "force-step" => FORCE_STEP_DURATION,
+            "force-sine" => FORCE_SINE_DURATION,
+            _ if manipulator.joints.len() > 3 => CONSTANT_VELOCITY_DURATION_LARGE_ARM,
+            _ => CONSTANT_VELOCITY_DURATION,
+        };
+        let outcome = run(model, info.name, Some(duration), realistic);
+        let summary = &outcome.summary;
+        println!(
+            "{} {} realistic={realistic}: {}",
+            model.name,
+            info.name,
+            serde_json::to_string(summary).expect("json")
+        );
+        let rows = outcome.trace.rows().len();
+        assert_eq!(
+            rows,
+            (duration / model.sample_time).round() as usize,
+            "{}: trace rows",
+            info.name
+        );
+        assert!(
+            outcome
+                .trace
+                .rows()
+                .iter()
+                .flatten()
+                .all(|value| value.is_finite()),
+            "{}: non-finite trace",
+            info.name
+        );
+        for plot in &outcome.plots {
+            for series in &plot.series {
+                assert!(
+                    outcome.trace.column(series).is_some(),
+                    "{}: plot series {series} missing",
+                    info.name
+                );
+            }
+        }
+        match info.name {
+            "force-step" => check_force_step(model, summary, realistic),
+            "force-sine" => check_force_sine(model, summary, realistic),
+            name => check_constant_velocity(model, name, summary, realistic),
+        }
+    }
+}
+
+#[test]
+fn every_manipulator_model_file_is_covered_below() {
+    // The per-model tests below run these files; a new manipulator model must be added there.
+    let covered = [
+        "panda.plant",
+        "three-dof-direct-drive.plant",
+        "two-link-arm.plant",
+        "ur5.plant",
+    ];
+    assert_eq!(manipulator_model_files(), covered);
+}
+
+#[test]
+fn every_scenario_of_the_spatial_fixture_noise_free() {
+    run_every_scenario(&spatial_three_joint_arm(), false);
+}
+
+#[test]
+fn every_scenario_of_two_link_arm_noise_free() {
+    run_every_scenario(&model_file("two-link-arm.plant"), false);
+}
+
+#[test]
+fn every_scenario_of_two_link_arm_with_realistic_sensors() {
+    run_every_scenario(&model_file("two-link-arm.plant"), true);
+}
+
+#[test]
+fn every_scenario_of_three_dof_direct_drive_noise_free() {
+    run_every_scenario(&model_file("three-dof-direct-drive.plant"), false);
+}
+
+#[test]
+fn every_scenario_of_three_dof_direct_drive_with_realistic_sensors() {
+    run_every_scenario(&model_file("three-dof-direct-drive.plant"), true);
+}
+
+#[test]
+fn every_scenario_of_panda_noise_free() {
+    run_every_scenario(&model_file("panda.plant"), false);
+}
+
+#[test]
+fn every_scenario_of_ur5_noise_free() {
+    run_every_scenario(&model_file("ur5.plant"), false);
+}
+
+/// Paper reproduction (issue 5 (a)): full sweeps of both joints of the two-link arm with
+/// realistic sensors recover the gravity amplitude and the friction within 2 %.
+#[test]
+fn two_link_full_sweeps_with_realistic_sensors_recover_gravity_and_friction() {
+    let model = model_file("two-link-arm.plant");
+    for name in ["constant-velocity-j1", "constant-velocity-j2"] {
+        let outcome = run(&model, name, None, true);
+        let summary = &outcome.summary;
+        println!(
+            "{name} full sweep, realistic: {}",
+            serde_json::to_string(summary).expect("json")
+        );
+        assert!(figure(summary, "fit_span") > MIN_CHECKED_FIT_SPAN);
+        assert!(
+            figure(summary, "gravity_amplitude_relative_error") < 0.02,
+            "{name}: {summary:?}"
+        );
+        assert!(
+            figure(summary, "friction_relative_error") < 0.02,
+            "{name}: {summary:?}"
+        );
+        assert!(
+            (figure(summary, "gravity_phase_fit") - figure(summary, "gravity_phase_true")).abs()
+                < 0.02
+        );
+    }
+}
+
+#[test]
+fn parsed_two_link_arm_matches_the_hand_converted_fixture() {
+    let text = include_str!("../../models/two-link-arm.plant");
+    let parsed = plantc_dsl::compile(text)
+        .model
+        .expect("two-link-arm.plant compiles");
+    let fixture = two_link_arm();
+    let parsed_arm = Arm::new(manipulator_of(&parsed).expect("manipulator"));
+    let fixture_arm = Arm::new(manipulator_of(&fixture).expect("manipulator"));
+    for q in [[0.0, 0.0], [0.4, -1.1], [2.5, 0.7]] {
+        let qd = [0.3, -0.8];
+        assert!(
+            (parsed_arm.mass_matrix(&q) - fixture_arm.mass_matrix(&q))
+                .abs()
+                .max()
+                < 1e-12
+        );
+        assert!(
+            (parsed_arm.gravity_torque(&q) - fixture_arm.gravity_torque(&q))
+                .abs()
+                .max()
+                < 1e-12
+        );
+        assert!(
+            (parsed_arm.friction_torque(&qd) - fixture_arm.friction_torque(&qd))
+                .abs()
+                .max()
+                < 1e-12
+        );
+        assert!(
+            (parsed_arm.tool_jacobian(&q) - fixture_arm.tool_jacobian(&q))
+                .abs()
+                .max()
+                < 1e-12
+        );
+    }
+    assert_eq!(
+        manipulator_of(&parsed).map(|arm| &arm.force),
+        manipulator_of(&fixture).map(|arm| &arm.force)
+    );
+    assert_eq!(
+        manipulator_of(&parsed).map(|arm| &arm.observers),
+        manipulator_of(&fixture).map(|arm| &arm.observers)
+    );
+}
+
+#[test]
+fn the_same_seed_reproduces_a_realistic_run_and_another_seed_does_not() {
+    let model = two_link_arm();
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let run_with_seed = |seed| {
+        let options = RunOptions {
+            duration: Some(0.3),
+            realistic_sensors: true,
+            seed,
+            progress: None,
+        };
+        scenarios::run(&model, manipulator, "force-step", &options)
+            .expect("runs")
+            .trace
+    };
+    assert_eq!(run_with_seed(3), run_with_seed(3));
+    assert_ne!(run_with_seed(3), run_with_seed(4));
+}
+
+#[test]
+fn progress_is_reported_up_to_completion() {
+    let model = two_link_arm();
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let reports = std::cell::RefCell::new(Vec::new());
+    let record = |fraction: f64| reports.borrow_mut().push(fraction);
+    let options = RunOptions {
+        duration: Some(0.2),
+        realistic_sensors: false,
+        seed: 1,
+        progress: Some(&record),
+    };
+    scenarios::run(&model, manipulator, "constant-velocity-j2", &options).expect("runs");
+    let reports = reports.into_inner();
+    assert!(reports.len() >= 50 && reports.windows(2).all(|pair| pair[0] <= pair[1]));
+    assert_eq!(reports.last().copied(), Some(1.0));
+}
+
+#[test]
+fn list_for_two_link_arm_has_both_joints_and_both_force_scenarios() {
+    let model = two_link_arm();
+    let listed = scenarios::list_for(manipulator_of(&model).expect("manipulator"));
+    let names: Vec<&str> = listed.iter().map(|info| info.name).collect();
+    assert_eq!(
+        names,
+        [
+            "constant-velocity-j1",
+            "constant-velocity-j2",
+            "force-step",
+            "force-sine"
+        ]
+    );
+    // Shoulder: 90 % of ±180° at 1 rad/s after a 0.2 s hold and a 0.3 s ramp.
+    let shoulder_sweep = 0.9 * 2.0 * std::f64::consts::PI;
+    assert!((listed[0].duration - (0.2 + 0.3 + shoulder_sweep - 0.15)).abs() < 1e-12);
+    assert!(
+        scenarios::list()
+            .iter()
+            .any(|info| info.name == "constant-velocity-j7")
+    );
+}
+
+#[test]
+fn models_without_a_force_controller_list_no_force_scenarios() {
+    let mut model = two_link_arm();
+    if let Plant::Manipulator(manipulator) = &mut model.plant {
+        manipulator.force = None;
+    }
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let names: Vec<&str> = scenarios::list_for(manipulator)
+        .iter()
+        .map(|info| info.name)
+        .collect();
+    assert_eq!(names, ["constant-velocity-j1", "constant-velocity-j2"]);
+    let options = RunOptions {
+        duration: Some(0.1),
+        realistic_sensors: false,
+        seed: 1,
+        progress: None,
+    };
+    assert!(matches!(
+        scenarios::run(&model, manipulator, "force-step", &options),
+        Err(ScenarioError::Unsupported(_))
+    ));
+}
+
+#[test]
+fn unknown_scenarios_and_bad_durations_are_rejected() {
+    let model = two_link_arm();
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let options = |duration| RunOptions {
+        duration,
+        realistic_sensors: false,
+        seed: 1,
+        progress: None,
+    };
+    match scenarios::run(&model, manipulator, "wobble", &options(None)) {
+        Err(ScenarioError::Unknown { name, known }) => {
+            assert_eq!(name, "wobble");
+            assert!(known.contains(&"force-sine"));
+        }
+        other => panic!("expected Unknown, got {other:?}"),
+    }
+    assert!(matches!(
+        scenarios::run(&model, manipulator, "constant-velocity-j3", &options(None)),
+        Err(ScenarioError::Unsupported(_))
+    ));
+    for bad in [-1.0, 0.0, f64::NAN, f64::INFINITY, 1e-4, 1e9] {
+        assert!(matches!(
+            scenarios::run(&model, manipulator, "force-step", &options(Some(bad))),
+            Err(ScenarioError::BadOption(_))
+        ));
+    }
+}
