@@ -100,7 +100,8 @@ pub fn emit(
     } else {
         acceleration::emit_joint_measurement(options.float)
     };
-    Ok(quote!(#dynamics #observers #measurement #controller))
+    let hybrid_controller = control::emit_controllers(model, arm, source_map, options)?;
+    Ok(quote!(#dynamics #observers #measurement #controller #hybrid_controller))
 }
 
 /// The dynamics items (constant, functions, friction tables) for `arm`, which must satisfy the

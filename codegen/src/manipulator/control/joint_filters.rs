@@ -1,0 +1,307 @@
+//! The three per-joint filter banks of the generated [`Controller`](super): the disturbance
+//! observer, the velocity pseudo-differentiator and the torque estimator's filter.
+//!
+//! In: the arm (nominal inertia `J_n` and torque constant `K_tn` of every motor), the
+//! bandwidths `g` of the two observers, the sample time `Ts` and the model's discretisation.
+//! Out: for each bank a [`DiscreteSystem`] with one state per joint, and the statements of one
+//! step emitted by [`crate::emit::linear::emit_step`] (outputs `y[k]` first, then
+//! `x[k+1]`, ARCHITECTURE.md "Discrete-time conventions").
+//!
+//! Each bank is the block-diagonal stack of one first-order block per joint `i`, written as a
+//! continuous system `ẋ = A x + B u`, `y = C x + D u` and discretised by
+//! [`crate::discretize::discretize`] (ZOH or Tustin), so the generated code follows the same
+//! definitions as every other generated filter:
+//!
+//! ```text
+//! disturbance observer   u = [I; q̇]:    ẋ_i = −g_i x_i + g_i K_tn,i I_i + g_i² J_n,i q̇_i
+//!                                       τ̂_dis,i = x_i − g_i J_n,i q̇_i
+//! pseudo-differentiator  u = [q̇]:       ẋ_i = −g_i x_i + g_i q̇_i,   q̈̂_i = −g_i x_i + g_i q̇_i
+//! torque estimator       u = [v; q̇]:    ẋ_i = −g_i x_i + g_i v_i + g_i² J_n,i q̇_i
+//!                                       τ̂_ext,i = x_i − g_i J_n,i q̇_i
+//! ```
+//!
+//! The disturbance observer is `LPF_g(K_tn I + g J_n q̇) − g J_n q̇ = LPF_g(K_tn I − J_n q̈)`
+//! without differentiating the velocity (MATH.md §1); the pseudo-differentiator is
+//! `s g/(s + g)`; the torque estimator filters the model input `v` (see the parent module) the
+//! same way. Invariant: every `g > 0` (IR), so every pole `−g` is stable and the discrete
+//! systems exist; a non-finite coefficient (absurd `g Ts`) is still reported, as an error.
+
+use nalgebra::DMatrix;
+use plantc_dsl::ir::{Discretization, JointObserver, Manipulator};
+use proc_macro2::{Ident, TokenStream};
+use quote::quote;
+
+use crate::Float;
+use crate::discretize::{ContinuousSystem, DiscreteSystem, DiscretizeError, discretize};
+use crate::emit::OperationCount;
+use crate::emit::ident::fixed;
+use crate::emit::linear::emit_step;
+
+/// Which of the three filter banks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FilterBank {
+    /// `τ̂_dis` from the motor currents and joint velocities.
+    DisturbanceObserver,
+    /// `q̈̂ = s g/(s + g) q̇`, with the torque estimator's bandwidths.
+    PseudoDifferentiator,
+    /// `τ̂_ext` from the model input `v` and the joint velocities.
+    TorqueEstimatorFilter,
+}
+
+/// Bandwidth of joint `joint_index`, falling back to the first one listed (the IR guarantees
+/// one per joint; the fallback only keeps a malformed IR from panicking).
+fn bandwidth(observer: &JointObserver, joint_index: usize) -> f64 {
+    observer
+        .bandwidth
+        .get(joint_index)
+        .or_else(|| observer.bandwidth.first())
+        .copied()
+        .unwrap_or(1.0)
+}
+
+/// The continuous block-diagonal system of `bank` for `arm` (module docs).
+pub fn continuous_bank(
+    arm: &Manipulator,
+    observer: &JointObserver,
+    bank: FilterBank,
+) -> ContinuousSystem {
+    let n = arm.joints.len();
+    let inputs = match bank {
+        FilterBank::PseudoDifferentiator => n,
+        FilterBank::DisturbanceObserver | FilterBank::TorqueEstimatorFilter => 2 * n,
+    };
+    let mut a = DMatrix::zeros(n, n);
+    let mut b = DMatrix::zeros(n, inputs);
+    let mut c = DMatrix::zeros(n, n);
+    let mut d = DMatrix::zeros(n, inputs);
+    for (index, joint) in arm.joints.iter().enumerate() {
+        let g = bandwidth(observer, index);
+        let nominal_inertia = joint.motor.nominal_inertia;
+        a[(index, index)] = -g;
+        match bank {
+            FilterBank::PseudoDifferentiator => {
+                b[(index, index)] = g;
+                c[(index, index)] = -g;
+                d[(index, index)] = g;
+            }
+            FilterBank::DisturbanceObserver | FilterBank::TorqueEstimatorFilter => {
+                let first_input_gain = match bank {
+                    FilterBank::DisturbanceObserver => g * joint.motor.nominal_torque_constant,
+                    _ => g,
+                };
+                b[(index, index)] = first_input_gain;
+                b[(index, n + index)] = g * g * nominal_inertia;
+                c[(index, index)] = 1.0;
+                d[(index, n + index)] = -g * nominal_inertia;
+            }
+        }
+    }
+    ContinuousSystem { a, b, c, d }
+}
+
+/// The discretised bank.
+pub fn discrete_bank(
+    arm: &Manipulator,
+    observer: &JointObserver,
+    bank: FilterBank,
+    sample_time: f64,
+    method: Discretization,
+) -> Result<DiscreteSystem, DiscretizeError> {
+    discretize(&continuous_bank(arm, observer, bank), sample_time, method)
+}
+
+/// Input expressions of `bank`, in the column order of its `B` and `D`.
+fn bank_inputs(bank: FilterBank, n: usize) -> Vec<TokenStream> {
+    let indices = (0..n).map(proc_macro2::Literal::usize_unsuffixed);
+    let velocities = indices.clone().map(|i| quote!(measurement.velocities[#i]));
+    match bank {
+        FilterBank::DisturbanceObserver => indices
+            .map(|i| quote!(measurement.currents[#i]))
+            .chain(velocities)
+            .collect(),
+        FilterBank::PseudoDifferentiator => velocities.collect(),
+        FilterBank::TorqueEstimatorFilter => indices
+            .map(|i| quote!(model_input[#i]))
+            .chain(velocities)
+            .collect(),
+    }
+}
+
+/// The state field of `Controller` that holds `bank`'s states.
+pub fn state_field(bank: FilterBank) -> Ident {
+    fixed(match bank {
+        FilterBank::DisturbanceObserver => "disturbance_observer_state",
+        FilterBank::PseudoDifferentiator => "pseudo_differentiator_state",
+        FilterBank::TorqueEstimatorFilter => "torque_estimator_state",
+    })
+}
+
+/// Statements of one step of `bank`, ending with `let #output = [y_0, …, y_{n−1}];`.
+///
+/// The per-joint outputs are bound to `#output_0`, … first; the state field is advanced last.
+pub fn emit_bank_step(
+    system: &DiscreteSystem,
+    bank: FilterBank,
+    output: &str,
+    float: Float,
+    count: &mut OperationCount,
+) -> TokenStream {
+    let n = system.n_states();
+    let field = state_field(bank);
+    let outputs: Vec<Ident> = (0..n).map(|i| fixed(&format!("{output}_{i}"))).collect();
+    let step = emit_step(
+        system,
+        &quote!(self.#field),
+        &bank_inputs(bank, n),
+        &outputs,
+        float,
+        count,
+    );
+    let array = fixed(output);
+    quote! {
+        #step
+        let #array = [#(#outputs),*];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manipulator::control::test_arms::two_link_arm;
+
+    /// The scalar first-order formulas of the runtime's reference block, for comparison.
+    fn scalar_block(
+        bandwidth: f64,
+        input: &[f64],
+        output: f64,
+        feedthrough: &[f64],
+        sample_time: f64,
+        method: Discretization,
+    ) -> (f64, Vec<f64>, f64, Vec<f64>) {
+        match method {
+            Discretization::Zoh => {
+                let transition = (-bandwidth * sample_time).exp();
+                let scale = (1.0 - transition) / bandwidth;
+                (
+                    transition,
+                    input.iter().map(|gain| gain * scale).collect(),
+                    output,
+                    feedthrough.to_vec(),
+                )
+            }
+            Discretization::Tustin => {
+                let w = 1.0 / (1.0 + 0.5 * bandwidth * sample_time);
+                (
+                    w * (1.0 - 0.5 * bandwidth * sample_time),
+                    input.iter().map(|gain| w * sample_time * gain).collect(),
+                    output * w,
+                    feedthrough
+                        .iter()
+                        .zip(input)
+                        .map(|(direct, gain)| direct + output * w * 0.5 * sample_time * gain)
+                        .collect(),
+                )
+            }
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-13 * a.abs().max(b.abs()).max(1.0)
+    }
+
+    #[test]
+    fn banks_match_the_scalar_block_formulas_for_both_methods() {
+        let (model, _) = two_link_arm();
+        let plantc_dsl::ir::Plant::Manipulator(arm) = &model.plant else {
+            panic!("two-link arm is a manipulator");
+        };
+        let observer = JointObserver {
+            bandwidth: vec![200.0, 350.0],
+        };
+        for method in [Discretization::Zoh, Discretization::Tustin] {
+            let system = discrete_bank(
+                arm,
+                &observer,
+                FilterBank::DisturbanceObserver,
+                1e-3,
+                method,
+            )
+            .expect("discretises");
+            for (i, joint) in arm.joints.iter().enumerate() {
+                let g = observer.bandwidth[i];
+                let (jn, ktn) = (
+                    joint.motor.nominal_inertia,
+                    joint.motor.nominal_torque_constant,
+                );
+                let (phi, gamma, c, d) = scalar_block(
+                    g,
+                    &[g * ktn, g * g * jn],
+                    1.0,
+                    &[0.0, -g * jn],
+                    1e-3,
+                    method,
+                );
+                assert!(close(system.phi[(i, i)], phi), "{method:?} Φ joint {i}");
+                assert!(close(system.gamma[(i, i)], gamma[0]));
+                assert!(close(system.gamma[(i, 2 + i)], gamma[1]));
+                assert!(close(system.c[(i, i)], c));
+                assert!(close(system.d[(i, i)], d[0]));
+                assert!(close(system.d[(i, 2 + i)], d[1]));
+                // Joints do not couple: the off-diagonal blocks are exact zeros.
+                let other = 1 - i;
+                assert_eq!(system.phi[(i, other)], 0.0);
+                assert_eq!(system.gamma[(i, other)], 0.0);
+                assert_eq!(system.gamma[(i, 2 + other)], 0.0);
+            }
+            let differentiator = discrete_bank(
+                arm,
+                &observer,
+                FilterBank::PseudoDifferentiator,
+                1e-3,
+                method,
+            )
+            .expect("discretises");
+            for i in 0..2 {
+                let g = observer.bandwidth[i];
+                let (phi, gamma, c, d) = scalar_block(g, &[g], -g, &[g], 1e-3, method);
+                assert!(close(differentiator.phi[(i, i)], phi));
+                assert!(close(differentiator.gamma[(i, i)], gamma[0]));
+                assert!(close(differentiator.c[(i, i)], c));
+                assert!(close(differentiator.d[(i, i)], d[0]));
+            }
+        }
+    }
+
+    #[test]
+    fn disturbance_observer_of_a_constant_torque_converges_to_it() {
+        // At rest (q̇ = 0) with a constant current, τ̂_dis → K_tn I: the filter's DC gain is 1.
+        let (model, _) = two_link_arm();
+        let plantc_dsl::ir::Plant::Manipulator(arm) = &model.plant else {
+            panic!("two-link arm is a manipulator");
+        };
+        let observer = JointObserver {
+            bandwidth: vec![200.0, 200.0],
+        };
+        let system = discrete_bank(
+            arm,
+            &observer,
+            FilterBank::DisturbanceObserver,
+            1e-3,
+            Discretization::Zoh,
+        )
+        .expect("discretises");
+        let mut state = [0.0; 2];
+        let current = [1.5, -0.5];
+        let mut estimate = [0.0; 2];
+        for _ in 0..200 {
+            for i in 0..2 {
+                estimate[i] = system.c[(i, i)] * state[i];
+                state[i] = system.phi[(i, i)] * state[i] + system.gamma[(i, i)] * current[i];
+            }
+        }
+        for (i, joint) in arm.joints.iter().enumerate() {
+            let expected = joint.motor.nominal_torque_constant * current[i];
+            assert!((estimate[i] - expected).abs() < 1e-12 * expected.abs().max(1.0));
+        }
+    }
+}

@@ -1,0 +1,504 @@
+//! Emission of the generated manipulator controller: per-joint disturbance observer, torque
+//! estimator, task-space reaction-force estimate and the workspace hybrid force/position
+//! controller with disturbance-compensated acceleration control (MATH.md §3, paper 2).
+//!
+//! In: a checked manipulator model with a force controller (the front end guarantees the
+//! disturbance observer and the torque estimator it needs), its source map and the emit
+//! options. Out: `TASK_ROWS`, `TASK_JACOBIAN_ROWS`, `Measurement`, `Reference`,
+//! `ControlOutput` and `Controller` (`const fn new()`, `reset()`, one `step()` per control
+//! period), or nothing for a model without a force controller. The generated code calls the
+//! generated dynamics functions `mass_matrix`, `interactive_torque`, `friction_torque`,
+//! `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` by name; it is `no_std`,
+//! allocation-free, `unsafe`-free and panic-free (constant indices, or loops over `DOF` and
+//! `TASK_ROWS` indexing arrays of exactly those lengths; the only division by a runtime value
+//! is guarded, see [`linear_algebra`]).
+//!
+//! # The step, exactly as the runtime reference defines it
+//!
+//! (`plantc_runtime::manipulator::control::HybridForceController` and
+//! `plantc_runtime::manipulator::observers`; lockstep tests hold the two to 1e-9 relative.)
+//! Per joint `i` with nominal `J_n`, `K_tn`, current limit `I_max`; at sample `k`:
+//!
+//! ```text
+//! τ̂_dis   = DOB(I, q̇)                                   (joint_filters, bandwidths g_dob)
+//! q̈̂      = s g/(s + g) q̇                                (bandwidths g of the torque estimator)
+//! v_i     = K_tn I_i − interactive_torque(q, q̇, q̈̂)_i − (M_ii(q) − J_n) q̈̂_i − f_i(q̇_i)
+//! τ̂_ext   = LPF_g(v + g J_n q̇) − g J_n q̇                 (torque estimator, MATH.md §3)
+//! J_t     = rows TASK_JACOBIAN_ROWS of tool_jacobian(q)   (force ∪ position axes, x y z rx ry rz)
+//! G       = J_t J_tᵀ + λ² 1                              (λ: singularity_damping)
+//! F̂       = G⁻¹ J_t τ̂_ext  = J#ᵀ τ̂_ext,  J# = J_tᵀ G⁻¹   (force the tool exerts, task rows)
+//! e_r     = x_cmd − x (translation rows), ½ Σ_c r_c × r_cmd,c (rotation rows)
+//! ẍ_ref,r = K_f (F_cmd − F̂)_r − (J̇q̇)_r                  (force rows)
+//!         = K_p e_r − K_v (J_t q̇)_r − (J̇q̇)_r              (position rows)
+//! q̈_ref   = J# ẍ_ref = J_tᵀ G⁻¹ ẍ_ref
+//! I_ref,i = clamp((J_n q̈_ref,i + τ̂_dis,i)/K_tn, −I_max, I_max)
+//! near_singular = J_t J_tᵀ − λ² 1 is not positive definite   (σ_min(J_t) ≤ λ)
+//! ```
+//!
+//! Why the damped inverse is used always: it keeps the law continuous across the flag, and
+//! away from singularities it differs from `J_t⁻¹` by a relative `λ²/σ²`. Why this cancels the
+//! plant: with `τ̂_dis ≈ K_tn I − J_n q̈` each joint behaves as its nominal inertia following
+//! `q̈_ref`, so the task rows follow `ẍ_ref`; with `τ̂_ext ≈ Jᵀ F_robot` (the model terms are
+//! subtracted inside the estimator's filter) `F̂ ≈ F_robot` on the task rows.
+//!
+//! Should the damped system ever fail to factorise (only for non-finite measurements, since
+//! `G ⪰ λ² 1`), the force estimate and the joint acceleration reference are zero for that
+//! sample and `near_singular` is raised, instead of dividing by zero.
+
+pub mod feasibility;
+pub mod joint_filters;
+pub mod linear_algebra;
+#[cfg(test)]
+mod test_arms;
+#[cfg(test)]
+mod tests;
+
+use plantc_dsl::ir::{ForceController, Manipulator, Model, TaskAxis};
+use plantc_dsl::{Diagnostic, SourceMap};
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+use crate::EmitOptions;
+use crate::emit::{OperationCount, float_literal, float_type};
+use joint_filters::{FilterBank, discrete_bank, emit_bank_step, state_field};
+
+/// Row of a task axis in the 6-row tool Jacobian (`vx vy vz wx wy wz`).
+pub fn task_jacobian_row(axis: TaskAxis) -> usize {
+    match axis {
+        TaskAxis::X => 0,
+        TaskAxis::Y => 1,
+        TaskAxis::Z => 2,
+        TaskAxis::Rx => 3,
+        TaskAxis::Ry => 4,
+        TaskAxis::Rz => 5,
+    }
+}
+
+/// Short name of a task axis, as the model writes it.
+pub fn task_axis_name(axis: TaskAxis) -> &'static str {
+    match axis {
+        TaskAxis::X => "x",
+        TaskAxis::Y => "y",
+        TaskAxis::Z => "z",
+        TaskAxis::Rx => "rx",
+        TaskAxis::Ry => "ry",
+        TaskAxis::Rz => "rz",
+    }
+}
+
+/// How one task row is controlled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowLaw {
+    /// `K_f (F_cmd − F̂)`.
+    Force,
+    /// `K_p e − K_v ẋ` with a translational error.
+    Translation,
+    /// `K_p e − K_v ω` with the orientation error.
+    Rotation,
+}
+
+/// One controlled task row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TaskRow {
+    /// The axis.
+    pub axis: TaskAxis,
+    /// Its row in the tool Jacobian.
+    pub jacobian_row: usize,
+    /// Force or position control.
+    pub law: RowLaw,
+}
+
+/// The task rows: force ∪ position axes in Jacobian row order, each under force control if it
+/// is a force axis (the front end makes the two lists disjoint).
+pub fn task_rows(force: &ForceController) -> Vec<TaskRow> {
+    let mut axes: Vec<TaskAxis> = force
+        .force_axes
+        .iter()
+        .chain(&force.position_axes)
+        .copied()
+        .collect();
+    axes.sort();
+    axes.dedup();
+    axes.into_iter()
+        .map(|axis| {
+            let jacobian_row = task_jacobian_row(axis);
+            let law = if force.force_axes.contains(&axis) {
+                RowLaw::Force
+            } else if jacobian_row < 3 {
+                RowLaw::Translation
+            } else {
+                RowLaw::Rotation
+            };
+            TaskRow {
+                axis,
+                jacobian_row,
+                law,
+            }
+        })
+        .collect()
+}
+
+/// `coefficient · variable`, or just `variable` for a coefficient of exactly one.
+fn scaled(coefficient: f64, variable: TokenStream, float: crate::Float) -> TokenStream {
+    if coefficient == 1.0 {
+        variable
+    } else {
+        let literal = float_literal(coefficient, float);
+        quote!(#literal * #variable)
+    }
+}
+
+/// An internal-error diagnostic: the front end must have rejected what reached this point.
+fn internal_error(message: &str, source_map: &SourceMap) -> Vec<Diagnostic> {
+    vec![Diagnostic::error(
+        crate::assemble::INTERNAL_ERROR,
+        format!("{message}; this is a bug in plantc"),
+        source_map.locate("controller.force"),
+    )]
+}
+
+/// Emits the controller items for `arm` (nothing without a force controller).
+///
+/// Errors: force axes the arm cannot act along ([`feasibility`], a user error located at the
+/// force controller); an observer coefficient that is not finite (absurd bandwidth × sample
+/// time, located at the observer); a force controller without its observers (an internal
+/// error: the front end rejects it).
+pub fn emit_controllers(
+    model: &Model,
+    arm: &Manipulator,
+    source_map: &SourceMap,
+    options: &EmitOptions,
+) -> Result<TokenStream, Vec<Diagnostic>> {
+    let Some(gains) = &arm.force else {
+        return Ok(TokenStream::new());
+    };
+    let (Some(disturbance), Some(reaction)) =
+        (&arm.observers.disturbance, &arm.observers.reaction_torque)
+    else {
+        return Err(internal_error(
+            "the force controller reached code generation without its disturbance observer \
+             and torque estimator",
+            source_map,
+        ));
+    };
+    feasibility::check_force_axes(arm, source_map)?;
+    let discretized = |observer, bank, path: &str| {
+        discrete_bank(arm, observer, bank, model.sample_time, model.discretization).map_err(|_| {
+            vec![
+                Diagnostic::error(
+                    plantc_dsl::codes::NOT_FINITE,
+                    "the observer's discrete coefficients are not finite numbers",
+                    source_map.locate(path),
+                )
+                .with_help("check the bandwidth and the sample time"),
+            ]
+        })
+    };
+    let disturbance_bank = discretized(
+        disturbance,
+        FilterBank::DisturbanceObserver,
+        "observer.disturbance.bandwidth",
+    )?;
+    let differentiator_bank = discretized(
+        reaction,
+        FilterBank::PseudoDifferentiator,
+        "observer.reaction_torque.bandwidth",
+    )?;
+    let estimator_bank = discretized(
+        reaction,
+        FilterBank::TorqueEstimatorFilter,
+        "observer.reaction_torque.bandwidth",
+    )?;
+    let float = options.float;
+    let f = float_type(float);
+    let zero = float_literal(0.0, float);
+    let mut count = OperationCount::default();
+    let disturbance_step = emit_bank_step(
+        &disturbance_bank,
+        FilterBank::DisturbanceObserver,
+        "disturbance",
+        float,
+        &mut count,
+    );
+    let differentiator_step = emit_bank_step(
+        &differentiator_bank,
+        FilterBank::PseudoDifferentiator,
+        "acceleration_estimate",
+        float,
+        &mut count,
+    );
+    let estimator_step = emit_bank_step(
+        &estimator_bank,
+        FilterBank::TorqueEstimatorFilter,
+        "external_torque",
+        float,
+        &mut count,
+    );
+    let model_inputs = arm.joints.iter().enumerate().map(|(index, joint)| {
+        let i = Literal::usize_unsuffixed(index);
+        let motor_torque = scaled(
+            joint.motor.nominal_torque_constant,
+            quote!(measurement.currents[#i]),
+            float,
+        );
+        let nominal_inertia = float_literal(joint.motor.nominal_inertia, float);
+        quote! {
+            #motor_torque
+                - interactive[#i]
+                - (mass[#i][#i] - #nominal_inertia) * acceleration_estimate[#i]
+                - friction[#i]
+        }
+    });
+    let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
+        let i = Literal::usize_unsuffixed(index);
+        let torque_constant = joint.motor.nominal_torque_constant;
+        let demanded = scaled(
+            joint.motor.nominal_inertia,
+            quote!(acceleration_reference[#i]),
+            float,
+        );
+        let unsaturated = if torque_constant == 1.0 {
+            quote!((#demanded + disturbance[#i]))
+        } else {
+            let torque_constant = float_literal(torque_constant, float);
+            quote!(((#demanded + disturbance[#i]) / #torque_constant))
+        };
+        let limit = joint.motor.current_limit;
+        if limit.is_finite() {
+            let limit = float_literal(limit, float);
+            quote!(#unsaturated.clamp(-#limit, #limit))
+        } else {
+            unsaturated
+        }
+    });
+    let rows = task_rows(gains);
+    let n_rows = Literal::usize_unsuffixed(rows.len());
+    let jacobian_rows: Vec<Literal> = rows
+        .iter()
+        .map(|row| Literal::usize_unsuffixed(row.jacobian_row))
+        .collect();
+    let (kp, kv, kf) = (
+        float_literal(gains.kp, float),
+        float_literal(gains.kv, float),
+        float_literal(gains.kf, float),
+    );
+    let needs_translation = rows.iter().any(|row| row.law == RowLaw::Translation);
+    let needs_rotation = rows.iter().any(|row| row.law == RowLaw::Rotation);
+    let task_accelerations = rows.iter().enumerate().map(|(index, row)| {
+        let r = Literal::usize_unsuffixed(index);
+        let a = Literal::usize_unsuffixed(row.jacobian_row);
+        match row.law {
+            RowLaw::Force => quote! {
+                #kf * (reference.force[#a] - force_estimate[#r]) - jacobian_dot_qd[#a]
+            },
+            RowLaw::Translation => quote! {
+                #kp * (reference.position[#a] - tool_position[#a])
+                    - #kv * task_velocity[#r] - jacobian_dot_qd[#a]
+            },
+            RowLaw::Rotation => {
+                let e = Literal::usize_unsuffixed(row.jacobian_row - 3);
+                quote! {
+                    #kp * rotation_error[#e] - #kv * task_velocity[#r] - jacobian_dot_qd[#a]
+                }
+            }
+        }
+    });
+    let pose = match (needs_translation, needs_rotation) {
+        (false, false) => TokenStream::new(),
+        (true, false) => quote!(let (tool_position, _) = tool_pose(positions);),
+        (false, true) => quote! {
+            let (_, tool_rotation) = tool_pose(positions);
+            let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);
+        },
+        (true, true) => quote! {
+            let (tool_position, tool_rotation) = tool_pose(positions);
+            let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);
+        },
+    };
+    let uses_task_velocity = needs_translation || needs_rotation;
+    // With no task rows at all the reference has nothing to command.
+    let reference_unused = if rows.is_empty() {
+        quote!(let _ = reference;)
+    } else {
+        TokenStream::new()
+    };
+    let task_velocity = if uses_task_velocity {
+        quote!(let task_velocity = Self::task_rows_times(&task_jacobian, velocities);)
+    } else {
+        TokenStream::new()
+    };
+    let damping_squared = float_literal(gains.singularity_damping.powi(2), float);
+    let negative_damping_squared = float_literal(-gains.singularity_damping.powi(2), float);
+    let damping = float_literal(gains.singularity_damping, float);
+    let axis_names: Vec<&str> = rows.iter().map(|row| task_axis_name(row.axis)).collect();
+    let task_rows_doc = crate::emit::doc_attributes(&format!(
+        "Number of task rows of the hybrid controller: the force and position axes \
+         `[{}]`, in this order.",
+        axis_names.join(", ")
+    ));
+    let force_names: Vec<&str> = gains
+        .force_axes
+        .iter()
+        .map(|&axis| task_axis_name(axis))
+        .collect();
+    let position_names: Vec<&str> = gains
+        .position_axes
+        .iter()
+        .map(|&axis| task_axis_name(axis))
+        .collect();
+    let controller_doc = crate::emit::doc_attributes(&format!(
+        "Workspace hybrid force/position controller: force control along `[{}]`, position \
+         control along `[{}]`, with per-joint disturbance observers, the torque estimator and \
+         the damped task-space inverse (λ = {}), MATH.md §3.",
+        force_names.join(", "),
+        position_names.join(", "),
+        crate::emit::human_number(gains.singularity_damping),
+    ));
+    let helpers = linear_algebra::emit_linear_algebra(float, needs_rotation);
+    let disturbance_field = state_field(FilterBank::DisturbanceObserver);
+    let differentiator_field = state_field(FilterBank::PseudoDifferentiator);
+    let estimator_field = state_field(FilterBank::TorqueEstimatorFilter);
+    Ok(quote! {
+        #task_rows_doc
+        pub const TASK_ROWS: usize = #n_rows;
+
+        /// Row of `tool_jacobian` (`0 1 2` = `vx vy vz`, `3 4 5` = `wx wy wz`) of each task row.
+        pub const TASK_JACOBIAN_ROWS: [usize; TASK_ROWS] = [#(#jacobian_rows),*];
+
+        /// Damping `λ` of the task-space inverse `J_tᵀ (J_t J_tᵀ + λ² 1)⁻¹` (units of the
+        /// Jacobian rows: m/rad for translation, 1 for rotation).
+        pub const SINGULARITY_DAMPING: #f = #damping;
+
+        /// Measured joint quantities at one sample.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Measurement {
+            /// Joint positions, rad (m for prismatic joints).
+            pub positions: [#f; DOF],
+            /// Joint velocities, rad/s (m/s).
+            pub velocities: [#f; DOF],
+            /// Motor currents, A.
+            pub currents: [#f; DOF],
+        }
+
+        /// Task-space reference of one sample (base frame).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Reference {
+            /// Tool origin position command, m (used on the translational position axes).
+            pub position: [#f; 3],
+            /// Tool orientation command, row-major like `tool_pose` (used on the rotational
+            /// position axes).
+            pub rotation: [[#f; 3]; 3],
+            /// Force and moment the tool should exert on the environment, `[fx, fy, fz, mx, my,
+            /// mz]` in N and N·m (used on the force axes).
+            pub force: [#f; 6],
+        }
+
+        /// What the controller computed at one sample.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct ControlOutput {
+            /// Motor current references, A, saturated at each motor's current limit.
+            pub current_reference: [#f; DOF],
+            /// Disturbance estimate `τ̂_dis`, N·m (N).
+            pub disturbance: [#f; DOF],
+            /// External (reaction) torque estimate `τ̂_ext`, N·m (N).
+            pub external_torque: [#f; DOF],
+            /// Acceleration estimate `q̈̂` of the torque estimator, rad/s² (m/s²).
+            pub acceleration_estimate: [#f; DOF],
+            /// Interactive torque `τ̂_int` evaluated with `q̈̂`, N·m (N).
+            pub interactive_torque: [#f; DOF],
+            /// Joint acceleration reference `q̈_ref` handed to the joints, rad/s² (m/s²).
+            pub acceleration_reference: [#f; DOF],
+            /// Reaction-force estimate `F̂` on the task rows (order of `TASK_JACOBIAN_ROWS`),
+            /// N on translational rows, N·m on rotational rows: what the tool exerts.
+            pub force_estimate: [#f; TASK_ROWS],
+            /// The damped inverse departs strongly from the exact one (`σ_min(J_t) ≤ λ`, a
+            /// singularity is near), or the damped system could not be factorised.
+            pub near_singular: bool,
+        }
+
+        #controller_doc
+        ///
+        /// Every observer state is zero after `new` and `reset`.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Controller {
+            #disturbance_field: [#f; DOF],
+            #differentiator_field: [#f; DOF],
+            #estimator_field: [#f; DOF],
+        }
+
+        impl Default for Controller {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+
+        impl Controller {
+            /// Every observer state zero.
+            pub const fn new() -> Self {
+                Controller {
+                    #disturbance_field: [#zero; DOF],
+                    #differentiator_field: [#zero; DOF],
+                    #estimator_field: [#zero; DOF],
+                }
+            }
+
+            /// Zeroes every observer state.
+            pub fn reset(&mut self) {
+                *self = Self::new();
+            }
+
+            /// One control period: the current references for sample `k` from the measurement
+            /// of sample `k`; then every observer advances to `k + 1`.
+            pub fn step(&mut self, measurement: &Measurement, reference: &Reference) -> ControlOutput {
+                let positions = &measurement.positions;
+                let velocities = &measurement.velocities;
+                #reference_unused
+                #disturbance_step
+                #differentiator_step
+                let interactive = interactive_torque(positions, velocities, &acceleration_estimate);
+                let mass = mass_matrix(positions);
+                let friction = friction_torque(velocities);
+                let model_input = [#(#model_inputs),*];
+                #estimator_step
+                let jacobian = tool_jacobian(positions);
+                let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];
+                let damped = Self::ldl_factor(&Self::shifted_gram(&task_jacobian, #damping_squared));
+                let near_singular =
+                    Self::ldl_factor(&Self::shifted_gram(&task_jacobian, #negative_damping_squared))
+                        .is_none();
+                let force_estimate = match &damped {
+                    Some((lower, diagonal)) => Self::ldl_solve(
+                        lower,
+                        diagonal,
+                        &Self::task_rows_times(&task_jacobian, &external_torque),
+                    ),
+                    None => [#zero; TASK_ROWS],
+                };
+                #pose
+                #task_velocity
+                let jacobian_dot_qd = tool_jacobian_dot_qd(positions, velocities);
+                let task_acceleration: [#f; TASK_ROWS] = [#(#task_accelerations),*];
+                let acceleration_reference = match &damped {
+                    Some((lower, diagonal)) => Self::task_rows_transpose_times(
+                        &task_jacobian,
+                        &Self::ldl_solve(lower, diagonal, &task_acceleration),
+                    ),
+                    None => [#zero; DOF],
+                };
+                let current_reference = [#(#currents),*];
+                ControlOutput {
+                    current_reference,
+                    disturbance,
+                    external_torque,
+                    acceleration_estimate,
+                    interactive_torque: interactive,
+                    acceleration_reference,
+                    force_estimate,
+                    near_singular: near_singular || damped.is_none(),
+                }
+            }
+        }
+
+        #helpers
+    })
+}
