@@ -3,7 +3,12 @@
 //! It reads the IR only and never calls `plantc-codegen`: the two computing the same thing by
 //! different routes is what makes the generated code trustworthy.
 
+pub mod chain;
 pub mod friction;
-pub mod scenario;
-pub mod trace;
+pub mod integrate;
 pub mod manipulator;
+pub mod plot;
+pub mod progress;
+pub mod scenario;
+pub mod sensors;
+pub mod trace;

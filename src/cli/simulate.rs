@@ -1,13 +1,391 @@
-//! `plantc simulate`.
+//! `plantc simulate MODEL --scenario NAME -o DIR` and `plantc simulate MODEL --list`.
+//!
+//! Runs a named scenario in the reference simulator and writes, into `DIR`:
+//! `trace.csv` (one row per control period, header `name [unit]`), `summary.json`
+//! (`model`, `scenario`, `seed`, `realistic_sensors`, `duration_s` and the scenario's
+//! `figures`), and one PNG per figure the scenario asks for. `--list` prints the scenarios of
+//! the model with their default durations.
+//!
+//! Exit codes: 0 on success; 1 when the model does not load, the scenario is unknown (the
+//! message lists the known ones) or cannot run, the output directory is not empty (without
+//! `--force`), or a file cannot be written; 2 for unusable options (clap's usage errors and
+//! the checks below: a non-positive duration, `--list` together with `-o`/`--scenario`, a
+//! missing `--scenario` or `-o`).
+//!
+//! Invariants: nothing panics on user input; every file is first written under a temporary
+//! name in `DIR` and then renamed, so a reader never sees a half-written file; a non-empty
+//! `DIR` is never written into unless `--force` is given. Sensors are realistic by default
+//! (16 384-count encoder, differenced velocity, 5 mA rms current noise); `--ideal-sensors`
+//! makes them exact. Progress is drawn on stderr only when it is a terminal.
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use plantc_runtime::progress::TerminalProgress;
+use plantc_runtime::scenario::{self, Outcome, RunOptions, ScenarioError};
+use plantc_runtime::{plot, sensors};
+use serde_json::json;
+
+use super::load::load_model;
 
 /// Arguments of `plantc simulate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The model file.
+    #[arg(value_name = "MODEL")]
+    pub model: PathBuf,
+    /// Scenario to run (see `--list`).
+    #[arg(long, value_name = "NAME")]
+    pub scenario: Option<String>,
+    /// Output directory (created if missing; must be empty unless `--force`).
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Simulated duration in seconds (default: the scenario's).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Seed of the sensor noise.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub seed: u64,
+    /// Exact, noise-free sensors instead of realistic ones.
+    #[arg(long)]
+    pub ideal_sensors: bool,
+    /// Write into a non-empty output directory, replacing files of the same names.
+    #[arg(long)]
+    pub force: bool,
+    /// List the model's scenarios and exit.
+    #[arg(long)]
+    pub list: bool,
+}
+
+/// Exit code of unusable options (as for clap's usage errors).
+const USAGE: u8 = 2;
 
 /// Runs `plantc simulate`.
-pub fn run(_args: &Args) -> ExitCode {
-    eprintln!("plantc simulate: not implemented yet");
-    ExitCode::FAILURE
+pub fn run(args: &Args) -> ExitCode {
+    if let Err(message) = check_options(args) {
+        eprintln!("error: {message}");
+        return ExitCode::from(USAGE);
+    }
+    let loaded = match load_model(&args.model) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let model = &loaded.model;
+    if args.list {
+        let scenarios = scenario::list(model);
+        if scenarios.is_empty() {
+            println!("{} has no scenarios in this build", loaded.path_display);
+        }
+        for info in scenarios {
+            println!(
+                "{:<22} {:>6.1} s  {}",
+                info.name, info.duration, info.description
+            );
+        }
+        return ExitCode::SUCCESS;
+    }
+    // `check_options` guaranteed both.
+    let (Some(name), Some(output)) = (&args.scenario, &args.output) else {
+        return ExitCode::from(USAGE);
+    };
+    if let Err(message) = prepare_output(output, args.force) {
+        eprintln!("error: {message}");
+        return ExitCode::FAILURE;
+    }
+    let progress = TerminalProgress::new(&format!("{} {name}", model.name));
+    let report = |fraction: f64| progress.update(fraction);
+    let options = RunOptions {
+        duration: args.duration,
+        realistic_sensors: !args.ideal_sensors,
+        seed: args.seed,
+        progress: if progress.is_visible() {
+            Some(&report)
+        } else {
+            None
+        },
+    };
+    let outcome = scenario::run(model, name, &options);
+    progress.finish();
+    let outcome = match outcome {
+        Ok(outcome) => outcome,
+        Err(error) => {
+            match &error {
+                ScenarioError::BadOption(_) => eprintln!("error: {error}"),
+                _ => eprintln!("error: {}: {error}", loaded.path_display),
+            }
+            return if matches!(error, ScenarioError::BadOption(_)) {
+                ExitCode::from(USAGE)
+            } else {
+                ExitCode::FAILURE
+            };
+        }
+    };
+    match write_outcome(output, &outcome, args, &model.name, model.sample_time, name) {
+        Ok(written) => {
+            for path in written {
+                println!("wrote {}", path.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Checks the combinations clap cannot express.
+fn check_options(args: &Args) -> Result<(), String> {
+    if args.list {
+        if args.output.is_some() || args.scenario.is_some() {
+            return Err("--list prints the scenarios; it takes no --scenario or -o".into());
+        }
+        return Ok(());
+    }
+    if args.scenario.is_none() {
+        return Err("--scenario NAME is required (use --list to see the scenarios)".into());
+    }
+    if args.output.is_none() {
+        return Err("-o DIR is required: the directory to write the results into".into());
+    }
+    if let Some(duration) = args.duration
+        && !(duration.is_finite() && duration > 0.0)
+    {
+        return Err(format!(
+            "--duration must be a positive number of seconds, got {duration}"
+        ));
+    }
+    Ok(())
+}
+
+/// Creates `directory` if needed and refuses a non-empty one unless `force`.
+fn prepare_output(directory: &Path, force: bool) -> Result<(), String> {
+    if directory.exists() && !directory.is_dir() {
+        return Err(format!(
+            "{} exists and is not a directory",
+            directory.display()
+        ));
+    }
+    if directory.is_dir() {
+        let mut entries = std::fs::read_dir(directory)
+            .map_err(|error| format!("cannot read {}: {error}", directory.display()))?;
+        if entries.next().is_some() && !force {
+            return Err(format!(
+                "{} is not empty; choose an empty directory or pass --force to replace its results",
+                directory.display()
+            ));
+        }
+        return Ok(());
+    }
+    std::fs::create_dir_all(directory)
+        .map_err(|error| format!("cannot create {}: {error}", directory.display()))
+}
+
+/// A temporary sibling of `path` that keeps its extension (the PNG encoder picks the format
+/// from it).
+fn temporary_path(path: &Path) -> PathBuf {
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".tmp-{}-{file_name}", std::process::id()))
+}
+
+/// Writes `contents` to `path` through a temporary file and a rename.
+fn write_atomically(path: &Path, contents: &[u8]) -> Result<(), String> {
+    let temporary = temporary_path(path);
+    std::fs::write(&temporary, contents)
+        .and_then(|()| std::fs::rename(&temporary, path))
+        .map_err(|error| {
+            let _ = std::fs::remove_file(&temporary);
+            format!("cannot write {}: {error}", path.display())
+        })
+}
+
+/// Writes the trace, the summary and the figures; returns the paths written.
+fn write_outcome(
+    directory: &Path,
+    outcome: &Outcome,
+    args: &Args,
+    model_name: &str,
+    sample_time: f64,
+    scenario_name: &str,
+) -> Result<Vec<PathBuf>, String> {
+    let mut written = Vec::new();
+    let trace_path = directory.join("trace.csv");
+    write_atomically(&trace_path, outcome.trace.to_csv().as_bytes())?;
+    written.push(trace_path);
+    let duration = outcome.trace.rows().len() as f64 * sample_time;
+    let sensor_model = sensors::SensorModel::choose(!args.ideal_sensors);
+    let summary = json!({
+        "model": model_name,
+        "scenario": scenario_name,
+        "seed": args.seed,
+        "realistic_sensors": !args.ideal_sensors,
+        "encoder_counts_per_revolution": sensor_model
+            .encoder_resolution
+            .map(|quantum| (std::f64::consts::TAU / quantum).round()),
+        "current_noise_rms_a": sensor_model.current_noise_rms,
+        "duration_s": duration,
+        "figures": outcome.summary,
+    });
+    let text = serde_json::to_string_pretty(&summary)
+        .map_err(|error| format!("cannot encode the summary: {error}"))?;
+    let summary_path = directory.join("summary.json");
+    write_atomically(&summary_path, format!("{text}\n").as_bytes())?;
+    written.push(summary_path);
+    for spec in &outcome.plots {
+        let path = directory.join(&spec.file_name);
+        let temporary = temporary_path(&path);
+        plot::render_png(&outcome.trace, spec, &temporary)
+            .map_err(|error| error.to_string())
+            .and_then(|()| {
+                std::fs::rename(&temporary, &path)
+                    .map_err(|error| format!("cannot write {}: {error}", path.display()))
+            })
+            .inspect_err(|_| {
+                let _ = std::fs::remove_file(&temporary);
+            })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::ffi::OsString;
+    use std::process::ExitCode;
+
+    fn model_path() -> String {
+        format!("{}/models/three-inertia.plant", env!("CARGO_MANIFEST_DIR"))
+    }
+
+    fn plantc(arguments: &[&str]) -> ExitCode {
+        let mut all = vec![OsString::from("plantc"), OsString::from("simulate")];
+        all.extend(arguments.iter().map(OsString::from));
+        crate::cli::run(all)
+    }
+
+    #[test]
+    fn unknown_scenario_fails_and_writes_nothing() {
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let output = directory.path().join("out");
+        let code = plantc(&[
+            &model_path(),
+            "--scenario",
+            "no-such",
+            "-o",
+            output.to_str().expect("utf-8"),
+        ]);
+        assert_eq!(code, ExitCode::FAILURE);
+        let leftovers = std::fs::read_dir(&output)
+            .map(|entries| entries.count())
+            .unwrap_or(0);
+        assert_eq!(leftovers, 0);
+    }
+
+    #[test]
+    fn refuses_a_non_empty_directory_unless_forced() {
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let keep = directory.path().join("notes.txt");
+        std::fs::write(&keep, "mine").expect("write");
+        let out = directory.path().to_str().expect("utf-8");
+        let arguments = [
+            model_path(),
+            "--scenario".into(),
+            "ring-modes".into(),
+            "--duration".into(),
+            "0.3".into(),
+            "-o".into(),
+            out.into(),
+        ];
+        let arguments: Vec<&str> = arguments.iter().map(String::as_str).collect();
+        assert_eq!(plantc(&arguments), ExitCode::FAILURE);
+        assert!(!directory.path().join("trace.csv").exists());
+        let mut forced = arguments.clone();
+        forced.push("--force");
+        assert_eq!(plantc(&forced), ExitCode::SUCCESS);
+        assert_eq!(std::fs::read_to_string(&keep).expect("kept"), "mine");
+        let csv = std::fs::read_to_string(directory.path().join("trace.csv")).expect("trace");
+        assert!(
+            csv.starts_with("time [s],reference [rad],"),
+            "{}",
+            &csv[..80.min(csv.len())]
+        );
+        // 0.3 s at 1 ms: 300 rows and the header.
+        assert_eq!(csv.lines().count(), 301);
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(directory.path().join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        assert_eq!(summary["scenario"], "ring-modes");
+        assert!((summary["duration_s"].as_f64().expect("duration") - 0.3).abs() < 1e-12);
+        assert_eq!(summary["encoder_counts_per_revolution"], 16384.0);
+        assert!(
+            summary["figures"]["tau_reac_error_rms_nm"]
+                .as_f64()
+                .expect("figure")
+                > 0.0
+        );
+        let png = std::fs::read(directory.path().join("reaction_torque.png")).expect("plot");
+        assert_eq!(&png[..4], b"\x89PNG");
+        let temporaries = std::fs::read_dir(directory.path())
+            .expect("listing")
+            .filter(|entry| {
+                entry
+                    .as_ref()
+                    .is_ok_and(|e| e.file_name().to_string_lossy().starts_with(".tmp-"))
+            })
+            .count();
+        assert_eq!(temporaries, 0);
+    }
+
+    #[test]
+    fn bad_options_are_usage_errors() {
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let out = directory.path().join("out");
+        let out = out.to_str().expect("utf-8");
+        let path = model_path();
+        let usage = ExitCode::from(super::USAGE);
+        assert_eq!(
+            plantc(&[
+                &path,
+                "--scenario",
+                "ring-modes",
+                "-o",
+                out,
+                "--duration",
+                "-1"
+            ]),
+            usage
+        );
+        assert_eq!(
+            plantc(&[
+                &path,
+                "--scenario",
+                "ring-modes",
+                "-o",
+                out,
+                "--duration",
+                "NaN"
+            ]),
+            usage
+        );
+        assert_eq!(plantc(&[&path, "--list", "-o", out]), usage);
+        assert_eq!(plantc(&[&path, "-o", out]), usage);
+        assert_eq!(plantc(&[&path, "--scenario", "ring-modes"]), usage);
+        assert_eq!(plantc(&[&path, "--list"]), ExitCode::SUCCESS);
+        assert!(!directory.path().join("out").exists());
+    }
+
+    #[test]
+    fn lists_scenarios_of_both_plant_kinds_and_reports_a_missing_model() {
+        let arm = format!("{}/models/two-link-arm.plant", env!("CARGO_MANIFEST_DIR"));
+        assert_eq!(plantc(&[&arm, "--list"]), ExitCode::SUCCESS);
+        assert_eq!(plantc(&[&model_path(), "--list"]), ExitCode::SUCCESS);
+        assert_eq!(
+            plantc(&["/nonexistent/model.plant", "--list"]),
+            ExitCode::FAILURE
+        );
+    }
 }

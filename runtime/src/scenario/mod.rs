@@ -1,7 +1,12 @@
 //! Named simulation scenarios: what `plantc simulate MODEL --scenario NAME` runs.
 //!
-//! Each plant kind has its own scenario list (`chain` and `manipulator` submodules); this module
-//! holds the types they share and dispatches on the plant kind.
+//! Each plant kind has its own scenario list ([`chain`] here, and
+//! [`crate::manipulator::scenarios`]); this module holds the types they share and dispatches
+//! on the plant kind ([`list`], [`run`]).
+
+pub mod chain;
+
+use plantc_dsl::ir::{Model, Plant};
 
 use crate::trace::{Summary, Trace};
 
@@ -66,4 +71,38 @@ pub enum ScenarioError {
     Unsupported(String),
     /// An option is out of range (e.g. a negative duration).
     BadOption(String),
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ScenarioError::Unknown { name, known } => {
+                write!(
+                    formatter,
+                    "no scenario named `{name}`; known scenarios: {}",
+                    known.join(", ")
+                )
+            }
+            ScenarioError::Unsupported(reason) => formatter.write_str(reason),
+            ScenarioError::BadOption(reason) => formatter.write_str(reason),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// The scenarios available for `model`.
+pub fn list(model: &Model) -> Vec<ScenarioInfo> {
+    match &model.plant {
+        Plant::Chain(chain) => chain::list(chain),
+        Plant::Manipulator(arm) => crate::manipulator::scenarios::list_for(arm),
+    }
+}
+
+/// Runs scenario `name` on `model`.
+pub fn run(model: &Model, name: &str, options: &RunOptions<'_>) -> Result<Outcome, ScenarioError> {
+    match &model.plant {
+        Plant::Chain(chain) => chain::run(model, chain, name, options),
+        Plant::Manipulator(arm) => crate::manipulator::scenarios::run(model, arm, name, options),
+    }
 }

@@ -1,0 +1,265 @@
+//! Linear time-invariant blocks: continuous state-space systems, their discretisation, and
+//! the discrete block every reference observer is built from.
+//!
+//! In: a continuous system `ẋ = A x + B u`, `y = C x + D u` and a sample time `Ts`.
+//! Out: a [`DiscreteSystem`] `(Φ, Γ, C', D')` with a state, stepped as ARCHITECTURE.md
+//! prescribes: `step(u[k])` returns `y[k] = C' x[k] + D' u[k]`, then sets
+//! `x[k+1] = Φ x[k] + Γ u[k]`; the state is zero after [`DiscreteSystem::new`] and
+//! [`DiscreteSystem::reset`].
+//!
+//! Discretisations:
+//! * ZOH (input held over the sample): `Φ = e^{A Ts}`, `Γ = ∫₀^Ts e^{Aτ} dτ B`, `C' = C`,
+//!   `D' = D`. Both come from one matrix exponential of the augmented matrix:
+//!   `exp([[A, B], [0, 0]] Ts) = [[Φ, Γ], [0, I]]` (the upper-right block of the exponential of
+//!   a block upper-triangular matrix is the integral above; Van Loan 1978). This is exact and
+//!   stable for every stable `A`, however fast its poles are relative to `Ts`.
+//! * Tustin (bilinear, `s = 2/Ts (z − 1)/(z + 1)`): with `W = (I − A Ts/2)⁻¹`,
+//!   `Φ = W (I + A Ts/2)`, `Γ = W B Ts`, `C' = C W`, `D' = D + C W B Ts/2`.
+//!
+//! Invariant: the matrices' shapes agree (`A` n×n, `B` n×m, `C` p×n, `D` p×m); the
+//! constructors check this and report a mismatch instead of panicking later.
+
+use nalgebra::{DMatrix, DVector};
+use plantc_dsl::ir::Discretization;
+
+/// A continuous-time state-space system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuousSystem {
+    /// State matrix `A`.
+    pub a: DMatrix<f64>,
+    /// Input matrix `B`.
+    pub b: DMatrix<f64>,
+    /// Output matrix `C`.
+    pub c: DMatrix<f64>,
+    /// Feedthrough `D`.
+    pub d: DMatrix<f64>,
+}
+
+/// A block could not be built.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LtiError(pub String);
+
+impl std::fmt::Display for LtiError {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        formatter.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for LtiError {}
+
+impl ContinuousSystem {
+    /// Checks the shapes and builds the system.
+    pub fn new(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+    ) -> Result<Self, LtiError> {
+        let states = a.nrows();
+        let shapes_agree = a.ncols() == states
+            && b.nrows() == states
+            && c.ncols() == states
+            && d.nrows() == c.nrows()
+            && d.ncols() == b.ncols();
+        if !shapes_agree {
+            return Err(LtiError(format!(
+                "state-space shapes disagree: A {}x{}, B {}x{}, C {}x{}, D {}x{}",
+                a.nrows(),
+                a.ncols(),
+                b.nrows(),
+                b.ncols(),
+                c.nrows(),
+                c.ncols(),
+                d.nrows(),
+                d.ncols()
+            )));
+        }
+        Ok(ContinuousSystem { a, b, c, d })
+    }
+
+    /// Discretises with sample time `sample_time` by `method`.
+    pub fn discretize(
+        &self,
+        sample_time: f64,
+        method: Discretization,
+    ) -> Result<DiscreteSystem, LtiError> {
+        let (phi, gamma, c, d) = match method {
+            Discretization::Zoh => {
+                let (phi, gamma) = zoh(&self.a, &self.b, sample_time);
+                (phi, gamma, self.c.clone(), self.d.clone())
+            }
+            Discretization::Tustin => {
+                let states = self.a.nrows();
+                let identity = DMatrix::<f64>::identity(states, states);
+                let half = 0.5 * sample_time;
+                let w = (&identity - &self.a * half).try_inverse().ok_or_else(|| {
+                    LtiError(format!(
+                        "Tustin discretisation impossible: A has an eigenvalue at 2/Ts = {} 1/s",
+                        2.0 / sample_time
+                    ))
+                })?;
+                let phi = &w * (&identity + &self.a * half);
+                let gamma = &w * &self.b * sample_time;
+                let c = &self.c * &w;
+                let d = &self.d + &self.c * &w * &self.b * half;
+                (phi, gamma, c, d)
+            }
+        };
+        let all_finite = phi
+            .iter()
+            .chain(gamma.iter())
+            .chain(c.iter())
+            .chain(d.iter())
+            .all(|v| v.is_finite());
+        if !all_finite {
+            return Err(LtiError(
+                "discretisation produced non-finite matrices".into(),
+            ));
+        }
+        Ok(DiscreteSystem::new(phi, gamma, c, d))
+    }
+}
+
+/// ZOH pair `(Φ, Γ)` of `(A, B)` from one exponential of the augmented matrix.
+pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, sample_time: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let states = a.nrows();
+    let inputs = b.ncols();
+    let mut augmented = DMatrix::zeros(states + inputs, states + inputs);
+    augmented
+        .view_mut((0, 0), (states, states))
+        .copy_from(&(a * sample_time));
+    augmented
+        .view_mut((0, states), (states, inputs))
+        .copy_from(&(b * sample_time));
+    let exponential = augmented.exp();
+    let phi = exponential.view((0, 0), (states, states)).into_owned();
+    let gamma = exponential.view((0, states), (states, inputs)).into_owned();
+    (phi, gamma)
+}
+
+/// A discrete-time state-space block with its state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiscreteSystem {
+    /// `Φ`.
+    pub phi: DMatrix<f64>,
+    /// `Γ`.
+    pub gamma: DMatrix<f64>,
+    /// `C'`.
+    pub c: DMatrix<f64>,
+    /// `D'`.
+    pub d: DMatrix<f64>,
+    state: DVector<f64>,
+}
+
+impl DiscreteSystem {
+    /// A block with zero state.
+    pub fn new(phi: DMatrix<f64>, gamma: DMatrix<f64>, c: DMatrix<f64>, d: DMatrix<f64>) -> Self {
+        let states = phi.nrows();
+        DiscreteSystem {
+            phi,
+            gamma,
+            c,
+            d,
+            state: DVector::zeros(states),
+        }
+    }
+
+    /// Sets the state back to zero.
+    pub fn reset(&mut self) {
+        self.state.fill(0.0);
+    }
+
+    /// The current state `x[k]`.
+    pub fn state(&self) -> &DVector<f64> {
+        &self.state
+    }
+
+    /// Overwrites the state (used for bumpless starts).
+    pub fn set_state(&mut self, state: &DVector<f64>) {
+        self.state.copy_from(state);
+    }
+
+    /// The output `y[k] = C' x[k] + D' u[k]` without advancing.
+    pub fn output(&self, input: &DVector<f64>) -> DVector<f64> {
+        &self.c * &self.state + &self.d * input
+    }
+
+    /// Returns `y[k]` and advances the state with `u[k]`.
+    pub fn step(&mut self, input: &DVector<f64>) -> DVector<f64> {
+        let output = self.output(input);
+        self.state = &self.phi * &self.state + &self.gamma * input;
+        output
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn first_order_lag(pole: f64) -> ContinuousSystem {
+        ContinuousSystem::new(
+            DMatrix::from_element(1, 1, -pole),
+            DMatrix::from_element(1, 1, pole),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+        )
+        .expect("shapes")
+    }
+
+    #[test]
+    fn zoh_of_a_first_order_lag_is_exact() {
+        let discrete = first_order_lag(100.0)
+            .discretize(1e-3, Discretization::Zoh)
+            .expect("zoh");
+        let a = (-0.1f64).exp();
+        assert!((discrete.phi[(0, 0)] - a).abs() < 1e-15);
+        assert!((discrete.gamma[(0, 0)] - (1.0 - a)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn zoh_of_a_double_integrator() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let (phi, gamma) = zoh(&a, &b, 0.1);
+        assert_eq!(phi, DMatrix::from_row_slice(2, 2, &[1.0, 0.1, 0.0, 1.0]));
+        assert!((gamma[(0, 0)] - 0.005).abs() < 1e-16 && (gamma[(1, 0)] - 0.1).abs() < 1e-16);
+    }
+
+    #[test]
+    fn tustin_of_a_first_order_lag_matches_the_bilinear_map() {
+        let (pole, ts) = (100.0, 1e-3);
+        let discrete = first_order_lag(pole)
+            .discretize(ts, Discretization::Tustin)
+            .expect("tustin");
+        // Pole maps to (1 − p Ts/2)/(1 + p Ts/2); DC gain stays 1.
+        let z_pole = (1.0 - pole * ts / 2.0) / (1.0 + pole * ts / 2.0);
+        assert!((discrete.phi[(0, 0)] - z_pole).abs() < 1e-15);
+        let dc_gain = discrete.d[(0, 0)]
+            + discrete.c[(0, 0)] * discrete.gamma[(0, 0)] / (1.0 - discrete.phi[(0, 0)]);
+        assert!((dc_gain - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn step_outputs_before_advancing() {
+        let mut block = first_order_lag(100.0)
+            .discretize(1e-3, Discretization::Zoh)
+            .expect("zoh");
+        let input = DVector::from_element(1, 1.0);
+        assert_eq!(block.step(&input)[0], 0.0);
+        let second = block.step(&input)[0];
+        assert!((second - (1.0 - (-0.1f64).exp())).abs() < 1e-15);
+        block.reset();
+        assert_eq!(block.state()[0], 0.0);
+    }
+
+    #[test]
+    fn shape_mismatch_is_an_error() {
+        let result = ContinuousSystem::new(
+            DMatrix::zeros(2, 2),
+            DMatrix::zeros(1, 1),
+            DMatrix::zeros(1, 2),
+            DMatrix::zeros(1, 1),
+        );
+        assert!(result.is_err());
+    }
+}

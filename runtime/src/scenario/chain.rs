@@ -1,0 +1,461 @@
+//! The named scenarios of a chain model.
+//!
+//! In: a chain [`Model`], a scenario name and [`RunOptions`]. Out: an [`Outcome`] (trace,
+//! summary, plots). The trace columns are those of [`crate::chain::run`].
+//!
+//! * `rigid-motion`: the rigid manoeuvre of paper 1 §5: a position step of amplitude `A` passes
+//!   through the paper's 1 rad/s low-pass filter so that no energy reaches the flexible modes,
+//!   `r(t) = A (1 − e^{−t})`. The rotor follows it with a collocated PD designed on the whole
+//!   inertia `J_tot` (rotor and masses): `i = J_tot (ω_s² (r − θ_m) + 2 ω_s (ṙ − ω_m)) / k_t`,
+//!   `ω_s = min(`[`RIGID_SERVO_BANDWIDTH`]`, J_m / (4 J_tot Ts))`. Collocated PD on a passive
+//!   chain is stable for any positive gains in continuous time; sampled, the velocity gain
+//!   `2 ω_s J_tot` acts on the rotor alone at high frequency, and `2 ω_s J_tot Ts / J_m` must
+//!   stay well below 2 (here ≤ 0.5; three-inertia: `ω_s` = 2.95 rad/s, two-inertia: 20 rad/s).
+//!   (DOB-based control with the model's `J_mo = J_m` is not used: the DOB-compensated rigid
+//!   plant is `J_mo (s + g) / (s² (J_tot s + g J_mo))`, whose pole `−g J_mo/J_tot` is
+//!   −1.2 rad/s for three-inertia, too slow for any useful servo.) The largest acceleration
+//!   demand is at `t = 0⁺`, `2 ω_s A ω_lpf`, so `A = min(2π, 0.3 k_t i_max / (2 ω_s ω_lpf J_tot))`
+//!   keeps the current below about 30 % of its limit. Records `τ̂_reac` and the rigid-motion
+//!   estimate `Θ̂ = ∬ τ̂_reac/ΣJ` against the true inertia-weighted centre.
+//! * `ring-modes`: open loop, a linear current chirp `i = A sin(ω₀ t + (ω₁ − ω₀) t²/(2 T))` over
+//!   the first 5/6 of the run, then free ringing; `ω₀` = 0.2 × the lowest flexible mode,
+//!   `ω₁` = 1.5 × the highest (capped at 0.8 × Nyquist), `A` = 20 % of the current limit
+//!   (at most [`RING_MODES_MAX_AMPLITUDE`]). Records the reaction-torque estimate against the
+//!   true coupling-1 torque and both position observers against the true mass positions.
+//! * `pid-m1`, `pid-m2`, …: the model's sensorless PID, retargeted at mass 1, 2, … (the number
+//!   is the mass's position from the rotor, 1-based), with its estimator; the reference steps
+//!   from 0 to [`PID_STEP`] rad at [`PID_STEP_TIME`].
+//!
+//! Summary figures (SI units, the unit is the key's suffix): for every estimate, the RMS and
+//! maximum error after [`ESTIMATION_TRANSIENT`] (`<quantity>_error_rms_<unit>`,
+//! `<quantity>_error_max_<unit>`); for `pid-*`, `settling_time_2pct_s` (absent when the run
+//! ends unsettled, then `settled` = 0), `overshoot_percent`, `steady_state_error_rad` (mean over
+//! the last 10 % of the run) and `current_peak_a`; definitions in [`crate::chain::metrics`].
+
+use plantc_dsl::ir::{self, Model};
+
+use super::{Outcome, PlotSpec, RunOptions, ScenarioError, ScenarioInfo};
+use crate::chain::controller::ChainController;
+use crate::chain::metrics::{error_statistics, step_response};
+use crate::chain::plant::ChainPlant;
+use crate::chain::run::{ChainRunOptions, CommandLaw, PeriodView, run_chain};
+use crate::chain::simulation::DEFAULT_INTEGRATOR;
+use crate::sensors::SensorModel;
+use crate::trace::{Summary, Trace};
+
+/// Upper bound of the bandwidth of the rotor position servo of `rigid-motion`, rad/s.
+pub const RIGID_SERVO_BANDWIDTH: f64 = 20.0;
+/// Corner of the rigid-motion reference pre-filter (paper 1, Table 1 `g_lpf`), rad/s.
+pub const RIGID_REFERENCE_CORNER: f64 = 1.0;
+/// Upper bound of the chirp amplitude of `ring-modes`, A.
+pub const RING_MODES_MAX_AMPLITUDE: f64 = 1.0;
+/// Size of the PID reference step, rad.
+pub const PID_STEP: f64 = 1.0;
+/// Time of the PID reference step, s.
+pub const PID_STEP_TIME: f64 = 0.1;
+/// Estimation errors are evaluated from this time on, s: 20 time constants of a 100 rad/s
+/// observer filter, so the zero initial state of every observer has been forgotten.
+pub const ESTIMATION_TRANSIENT: f64 = 0.2;
+
+/// Most control periods of one run: the trace holds every period in memory (about 200 bytes
+/// per period for a three-mass chain, so 1 GB at this limit).
+pub const MAX_PERIODS: usize = 5_000_000;
+
+/// Names of the per-mass PID scenarios, for chains of up to this many masses.
+const PID_SCENARIO_NAMES: [&str; 16] = [
+    "pid-m1", "pid-m2", "pid-m3", "pid-m4", "pid-m5", "pid-m6", "pid-m7", "pid-m8", "pid-m9",
+    "pid-m10", "pid-m11", "pid-m12", "pid-m13", "pid-m14", "pid-m15", "pid-m16",
+];
+
+/// The scenarios available for `chain`.
+pub fn list(chain: &ir::Chain) -> Vec<ScenarioInfo> {
+    let mut scenarios = vec![
+        ScenarioInfo {
+            name: "rigid-motion",
+            description: "step through a 1 rad/s pre-filter, rotor PD; rigid-motion estimate vs true centre",
+            duration: 10.0,
+        },
+        ScenarioInfo {
+            name: "ring-modes",
+            description: "open-loop current chirp across the flexible modes; reaction torque and positions, estimated vs true",
+            duration: 3.0,
+        },
+    ];
+    if chain.pid.is_some() {
+        for name in PID_SCENARIO_NAMES.iter().take(chain.masses.len()) {
+            scenarios.push(ScenarioInfo {
+                name,
+                description: "sensorless PID step of this mass (1-based from the rotor), estimated vs true",
+                duration: 5.0,
+            });
+        }
+    }
+    scenarios
+}
+
+/// Runs scenario `name` on `model`, whose plant is `chain`.
+pub fn run(
+    model: &Model,
+    chain: &ir::Chain,
+    name: &str,
+    options: &RunOptions<'_>,
+) -> Result<Outcome, ScenarioError> {
+    let known = list(chain);
+    let Some(info) = known.iter().find(|info| info.name == name) else {
+        return Err(ScenarioError::Unknown {
+            name: name.to_owned(),
+            known: known.iter().map(|info| info.name).collect(),
+        });
+    };
+    let duration = options.duration.unwrap_or(info.duration);
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(ScenarioError::BadOption(format!(
+            "duration must be a positive number of seconds, got {duration}"
+        )));
+    }
+    let periods = (duration / model.sample_time).round().max(1.0);
+    if periods > MAX_PERIODS as f64 {
+        return Err(ScenarioError::BadOption(format!(
+            "duration {duration} s is {periods} control periods; at most {MAX_PERIODS} fit in memory"
+        )));
+    }
+    let periods = periods as usize;
+    let run_options = ChainRunOptions {
+        sensors: SensorModel::choose(options.realistic_sensors),
+        seed: options.seed,
+        integrator: DEFAULT_INTEGRATOR,
+        progress: options.progress,
+    };
+    let plant = ChainPlant::new(chain);
+    let unsupported = |error: &dyn std::fmt::Display| ScenarioError::Unsupported(error.to_string());
+    let (trace, pid_target) = match name {
+        "rigid-motion" => {
+            if chain.observers.reaction_torque.is_none() {
+                return Err(ScenarioError::Unsupported(
+                    "rigid-motion needs a reaction-torque observer".into(),
+                ));
+            }
+            let controller =
+                ChainController::new(model, chain, None).map_err(|e| unsupported(&e))?;
+            let mut law = RigidMotionLaw::new(model, chain);
+            (
+                run_chain(
+                    model,
+                    chain,
+                    plant,
+                    controller,
+                    &mut law,
+                    periods,
+                    &run_options,
+                ),
+                None,
+            )
+        }
+        "ring-modes" => {
+            let controller =
+                ChainController::new(model, chain, None).map_err(|e| unsupported(&e))?;
+            let mut law =
+                RingModesLaw::new(model, chain, &plant, periods as f64 * model.sample_time);
+            (
+                run_chain(
+                    model,
+                    chain,
+                    plant,
+                    controller,
+                    &mut law,
+                    periods,
+                    &run_options,
+                ),
+                None,
+            )
+        }
+        _ => {
+            let target = PID_SCENARIO_NAMES
+                .iter()
+                .position(|candidate| *candidate == name)
+                .unwrap_or(0);
+            let mut pid = chain.pid.clone().ok_or_else(|| {
+                ScenarioError::Unsupported("the model has no PID controller".into())
+            })?;
+            pid.target = ir::MassId(target);
+            let controller =
+                ChainController::new(model, chain, Some(pid)).map_err(|e| unsupported(&e))?;
+            let mut law = PidStepLaw;
+            (
+                run_chain(
+                    model,
+                    chain,
+                    plant,
+                    controller,
+                    &mut law,
+                    periods,
+                    &run_options,
+                ),
+                Some(target),
+            )
+        }
+    };
+    let trace = trace
+        .map_err(|error| ScenarioError::Unsupported(format!("the simulation failed: {error}")))?;
+    let summary = summarize(chain, &trace, pid_target);
+    let plots = plots(chain, name, pid_target);
+    Ok(Outcome {
+        trace,
+        summary,
+        plots,
+    })
+}
+
+/// `rigid-motion`'s law: pre-filtered step reference, collocated PD on the rotor.
+struct RigidMotionLaw {
+    amplitude: f64,
+    bandwidth: f64,
+    total_inertia: f64,
+    torque_constant: f64,
+}
+
+impl RigidMotionLaw {
+    fn new(model: &Model, chain: &ir::Chain) -> Self {
+        let total_inertia =
+            chain.actuator.inertia + chain.masses.iter().map(|mass| mass.inertia).sum::<f64>();
+        let bandwidth = RIGID_SERVO_BANDWIDTH
+            .min(chain.actuator.inertia / (4.0 * total_inertia * model.sample_time));
+        let torque_constant = chain.actuator.torque_constant;
+        let torque_budget = 0.3 * torque_constant * chain.actuator.current_limit;
+        let amplitude = (torque_budget
+            / (2.0 * bandwidth * RIGID_REFERENCE_CORNER * total_inertia))
+            .min(std::f64::consts::TAU);
+        RigidMotionLaw {
+            amplitude,
+            bandwidth,
+            total_inertia,
+            torque_constant,
+        }
+    }
+}
+
+impl CommandLaw for RigidMotionLaw {
+    fn reference(&mut self, time: f64) -> f64 {
+        self.amplitude * (1.0 - (-RIGID_REFERENCE_CORNER * time).exp())
+    }
+
+    fn command(&mut self, view: &PeriodView<'_>, reference: f64) -> f64 {
+        let reference_rate =
+            self.amplitude * RIGID_REFERENCE_CORNER * (-RIGID_REFERENCE_CORNER * view.time).exp();
+        let bandwidth = self.bandwidth;
+        let acceleration = bandwidth * bandwidth * (reference - view.measurement.rotor_position)
+            + 2.0 * bandwidth * (reference_rate - view.measurement.rotor_velocity);
+        self.total_inertia * acceleration / self.torque_constant
+    }
+}
+
+/// `ring-modes`' law: an open-loop current chirp, then nothing.
+struct RingModesLaw {
+    amplitude: f64,
+    start_frequency: f64,
+    end_frequency: f64,
+    chirp_duration: f64,
+}
+
+impl RingModesLaw {
+    fn new(model: &Model, chain: &ir::Chain, plant: &ChainPlant, duration: f64) -> Self {
+        let frequencies = plant.natural_frequencies();
+        let lowest = frequencies.get(1).copied().unwrap_or(1.0);
+        let highest = frequencies.last().copied().unwrap_or(1.0);
+        let nyquist = std::f64::consts::PI / model.sample_time;
+        let amplitude = (0.2 * chain.actuator.current_limit).min(RING_MODES_MAX_AMPLITUDE);
+        RingModesLaw {
+            amplitude,
+            start_frequency: 0.2 * lowest,
+            end_frequency: (1.5 * highest).min(0.8 * nyquist),
+            chirp_duration: duration * 5.0 / 6.0,
+        }
+    }
+}
+
+impl CommandLaw for RingModesLaw {
+    fn reference(&mut self, _time: f64) -> f64 {
+        0.0
+    }
+
+    fn command(&mut self, view: &PeriodView<'_>, _reference: f64) -> f64 {
+        let time = view.time;
+        if time >= self.chirp_duration {
+            return 0.0;
+        }
+        let sweep = (self.end_frequency - self.start_frequency) / self.chirp_duration;
+        self.amplitude * (self.start_frequency * time + 0.5 * sweep * time * time).sin()
+    }
+}
+
+/// `pid-*`'s law: a reference step; the command is the PID's.
+struct PidStepLaw;
+
+impl CommandLaw for PidStepLaw {
+    fn reference(&mut self, time: f64) -> f64 {
+        if time >= PID_STEP_TIME { PID_STEP } else { 0.0 }
+    }
+
+    fn command(&mut self, view: &PeriodView<'_>, _reference: f64) -> f64 {
+        view.controller.pid.map_or(0.0, |signals| signals.command)
+    }
+}
+
+/// The summary figures of a chain run (see the module docs).
+fn summarize(chain: &ir::Chain, trace: &Trace, pid_target: Option<usize>) -> Summary {
+    let mut summary = Summary::new();
+    let time = trace.column("time").unwrap_or_default();
+    summary.insert("estimation_transient_s".into(), ESTIMATION_TRANSIENT);
+    let mut compare = |key: &str, estimate: &str, truth: &str, unit: &str| {
+        if let (Some(estimate), Some(truth)) = (trace.column(estimate), trace.column(truth)) {
+            let (rms, max) = error_statistics(&time, &estimate, &truth, ESTIMATION_TRANSIENT);
+            summary.insert(format!("{key}_error_rms_{unit}"), rms);
+            summary.insert(format!("{key}_error_max_{unit}"), max);
+        }
+    };
+    compare(
+        "disturbance",
+        "disturbance_estimate",
+        "disturbance_true",
+        "nm",
+    );
+    compare("tau_reac", "tau_reac_estimate", "tau_reac_true", "nm");
+    compare(
+        "theta_rigid",
+        "theta_rigid_estimate",
+        "theta_rigid_true",
+        "rad",
+    );
+    for mass in &chain.masses {
+        for observer in ["recursive", "model"] {
+            compare(
+                &format!("theta_{}_{observer}", mass.name),
+                &format!("theta_{}_{observer}", mass.name),
+                &format!("theta_{}_true", mass.name),
+                "rad",
+            );
+        }
+    }
+    if let Some(truth) = trace.column("tau_reac_true") {
+        let zeros = vec![0.0; truth.len()];
+        summary.insert(
+            "tau_reac_true_rms_nm".into(),
+            error_statistics(&time, &truth, &zeros, ESTIMATION_TRANSIENT).0,
+        );
+    }
+    if let Some(target) = pid_target {
+        let response = trace
+            .column(&format!("theta_{}_true", chain.masses[target].name))
+            .unwrap_or_default();
+        let figures = step_response(&time, &response, 0.0, PID_STEP, PID_STEP_TIME);
+        match figures.settling_time {
+            Some(settling) => {
+                summary.insert("settling_time_2pct_s".into(), settling);
+                summary.insert("settled".into(), 1.0);
+            }
+            None => {
+                summary.insert("settled".into(), 0.0);
+            }
+        }
+        summary.insert("overshoot_percent".into(), figures.overshoot_percent);
+        summary.insert("steady_state_error_rad".into(), figures.steady_state_error);
+        let peak = trace
+            .column("current")
+            .unwrap_or_default()
+            .iter()
+            .fold(0.0f64, |m, i| m.max(i.abs()));
+        summary.insert("current_peak_a".into(), peak);
+    }
+    summary
+}
+
+/// The figures of a run.
+fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSpec> {
+    let plot = |file: &str, title: &str, y_label: &str, series: Vec<String>| PlotSpec {
+        file_name: file.into(),
+        title: title.into(),
+        y_label: y_label.into(),
+        series,
+    };
+    let strings = |names: &[&str]| {
+        names
+            .iter()
+            .map(|name| name.to_string())
+            .collect::<Vec<_>>()
+    };
+    let mut plots = vec![plot(
+        "reaction_torque.png",
+        "Reaction torque: estimate vs truth",
+        "torque [N*m]",
+        strings(&["tau_reac_true", "tau_reac_estimate"]),
+    )];
+    let observers = &chain.observers;
+    match (name, pid_target) {
+        ("rigid-motion", _) => {
+            plots.push(plot(
+                "rigid_motion.png",
+                "Rigid motion: estimate vs inertia-weighted centre",
+                "angle [rad]",
+                strings(&["reference", "theta_rigid_true", "theta_rigid_estimate"]),
+            ));
+            plots.push(plot(
+                "current.png",
+                "Motor current",
+                "current [A]",
+                strings(&["current", "current_measured"]),
+            ));
+        }
+        (_, Some(target)) => {
+            let mass = &chain.masses[target].name;
+            let mut series = vec!["reference".to_string(), format!("theta_{mass}_true")];
+            if observers.model.is_some() {
+                series.push(format!("theta_{mass}_model"));
+            }
+            if observers.position.is_some() {
+                series.push(format!("theta_{mass}_recursive"));
+            }
+            plots.push(plot(
+                "response.png",
+                &format!("PID step of {mass}: reference vs response"),
+                "angle [rad]",
+                series,
+            ));
+            plots.push(plot(
+                "current.png",
+                "Motor current",
+                "current [A]",
+                strings(&["current_command", "current"]),
+            ));
+        }
+        _ => {
+            for observer in ["recursive", "model"] {
+                let present = if observer == "recursive" {
+                    observers.position.is_some()
+                } else {
+                    observers.model.is_some()
+                };
+                if !present {
+                    continue;
+                }
+                let mut series = Vec::new();
+                for mass in &chain.masses {
+                    series.push(format!("theta_{}_true", mass.name));
+                    series.push(format!("theta_{}_{observer}", mass.name));
+                }
+                plots.push(plot(
+                    &format!("positions_{observer}.png"),
+                    &format!("Mass positions: {observer} observer vs truth"),
+                    "angle [rad]",
+                    series,
+                ));
+            }
+            plots.push(plot(
+                "current.png",
+                "Motor current",
+                "current [A]",
+                strings(&["current"]),
+            ));
+        }
+    }
+    plots
+}

@@ -1,0 +1,231 @@
+//! Every chain scenario of every chain model runs at a reduced duration, and its summary
+//! figures stay within regression bounds.
+//!
+//! The bounds are the values measured when the scenarios were written (noise-free sensors,
+//! the durations below) widened to [0.5×, 1.5×]: a regression of any observer, of the plant,
+//! or of the scenario's excitation moves at least one figure out of its band, and a figure
+//! that suddenly becomes much better is as suspicious (a column compared with itself, a
+//! scenario that stopped exciting the plant) as one that becomes worse.
+
+use plantc_dsl::ir;
+use plantc_runtime::chain::fixtures::{chain_of, three_inertia, two_inertia};
+use plantc_runtime::scenario::{self, Outcome, RunOptions};
+
+/// Reduced duration of each scenario in these tests, s.
+fn reduced_duration(name: &str) -> f64 {
+    match name {
+        "rigid-motion" => 2.0,
+        "ring-modes" => 1.2,
+        _ => 1.5,
+    }
+}
+
+fn run(model: &ir::Model, name: &str, realistic: bool, seed: u64) -> Outcome {
+    let options = RunOptions {
+        duration: Some(reduced_duration(name)),
+        realistic_sensors: realistic,
+        seed,
+        progress: None,
+    };
+    scenario::run(model, name, &options).unwrap_or_else(|error| panic!("{name}: {error}"))
+}
+
+/// Measured figures `(model, scenario, figure, value)`, noise-free sensors.
+#[rustfmt::skip]
+const MEASURED: &[(&str, &str, &str, f64)] = &[
+    ("three-inertia", "rigid-motion", "tau_reac_error_rms_nm", 3.661e-4),
+    ("three-inertia", "rigid-motion", "tau_reac_true_rms_nm", 3.219e-3),
+    ("three-inertia", "rigid-motion", "disturbance_error_rms_nm", 3.660e-4),
+    ("three-inertia", "rigid-motion", "theta_m1_recursive_error_rms_rad", 2.728e-4),
+    ("three-inertia", "rigid-motion", "theta_m3_model_error_rms_rad", 4.842e-4),
+    ("three-inertia", "rigid-motion", "theta_rigid_error_rms_rad", 2.152e-2),
+    ("three-inertia", "ring-modes", "tau_reac_error_rms_nm", 1.173e-1),
+    ("three-inertia", "ring-modes", "tau_reac_true_rms_nm", 1.251e-1),
+    ("three-inertia", "ring-modes", "theta_m1_recursive_error_rms_rad", 8.841e-2),
+    ("three-inertia", "ring-modes", "theta_m1_model_error_rms_rad", 5.914e-2),
+    ("three-inertia", "ring-modes", "theta_m3_model_error_rms_rad", 7.985e-2),
+    // The model's PID gains make every three-inertia PID scenario a ±3 A limit cycle (the
+    // chain's anchored modes have damping ratios near 6e-4); these figures pin that behaviour
+    // until the model is retuned.
+    ("three-inertia", "pid-m1", "overshoot_percent", 8.901e1),
+    ("three-inertia", "pid-m1", "theta_m1_model_error_rms_rad", 1.423e-2),
+    ("three-inertia", "pid-m2", "overshoot_percent", 9.126e1),
+    ("three-inertia", "pid-m2", "theta_m2_model_error_rms_rad", 2.036e-2),
+    ("three-inertia", "pid-m3", "overshoot_percent", 1.103e2),
+    ("three-inertia", "pid-m3", "theta_m3_model_error_rms_rad", 2.959e-2),
+    ("two-inertia", "rigid-motion", "tau_reac_error_rms_nm", 5.286e-5),
+    ("two-inertia", "rigid-motion", "tau_reac_true_rms_nm", 1.782e-3),
+    ("two-inertia", "rigid-motion", "theta_load_model_error_rms_rad", 3.171e-4),
+    ("two-inertia", "rigid-motion", "theta_load_recursive_error_rms_rad", 1.737e-7),
+    ("two-inertia", "rigid-motion", "theta_rigid_error_rms_rad", 1.345e-1),
+    ("two-inertia", "ring-modes", "tau_reac_error_rms_nm", 1.091e0),
+    ("two-inertia", "ring-modes", "theta_load_model_error_rms_rad", 4.490e-4),
+    ("two-inertia", "ring-modes", "theta_load_recursive_error_rms_rad", 4.405e-3),
+    ("two-inertia", "pid-m1", "overshoot_percent", 1.328e1),
+    ("two-inertia", "pid-m1", "settling_time_2pct_s", 1.203e0),
+    ("two-inertia", "pid-m1", "current_peak_a", 3.898e-1),
+    ("two-inertia", "pid-m1", "theta_load_model_error_rms_rad", 1.198e-4),
+];
+
+#[test]
+fn every_chain_scenario_stays_within_its_regression_bounds() {
+    let mut failures = Vec::new();
+    for model in [three_inertia(), two_inertia()] {
+        let chain = chain_of(&model).expect("chain");
+        let names: Vec<&str> = scenario::list(&model)
+            .iter()
+            .map(|info| info.name)
+            .collect();
+        assert_eq!(names.len(), 2 + chain.masses.len(), "{names:?}");
+        for name in names {
+            let outcome = run(&model, name, false, 7);
+            let rows = outcome.trace.rows().len();
+            let expected_rows = (reduced_duration(name) / model.sample_time).round() as usize;
+            assert_eq!(rows, expected_rows, "{} {name}", model.name);
+            assert!(
+                outcome
+                    .trace
+                    .rows()
+                    .iter()
+                    .all(|row| row.iter().all(|value| value.is_finite())),
+                "{} {name}: non-finite trace value",
+                model.name
+            );
+            // The current never exceeds the actuator's limit.
+            let peak = outcome
+                .trace
+                .column("current")
+                .expect("current")
+                .iter()
+                .fold(0.0f64, |m, i| m.max(i.abs()));
+            assert!(
+                peak <= chain.actuator.current_limit,
+                "{} {name}: {peak} A",
+                model.name
+            );
+            let plotted = outcome.plots.iter().flat_map(|plot| plot.series.iter());
+            for series in plotted {
+                assert!(
+                    outcome.trace.column(series).is_some(),
+                    "{name}: plot of missing column {series}"
+                );
+            }
+            for (model_name, scenario_name, figure, measured) in MEASURED {
+                if *model_name != model.name || *scenario_name != name {
+                    continue;
+                }
+                match outcome.summary.get(*figure) {
+                    Some(value) if *value >= 0.5 * measured && *value <= 1.5 * measured => {}
+                    Some(value) => failures.push(format!(
+                        "{model_name} {scenario_name} {figure} = {value:.4e}, expected {measured:.4e} ± 50 %"
+                    )),
+                    None => failures.push(format!("{model_name} {scenario_name}: no figure {figure}")),
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn realistic_sensors_are_seeded_and_cost_accuracy() {
+    let model = three_inertia();
+    let ideal = run(&model, "rigid-motion", false, 7);
+    let noisy = run(&model, "rigid-motion", true, 7);
+    let again = run(&model, "rigid-motion", true, 7);
+    let other_seed = run(&model, "rigid-motion", true, 8);
+    assert_eq!(noisy.summary, again.summary, "same seed, same run");
+    assert_ne!(
+        noisy.summary, other_seed.summary,
+        "another seed, other noise"
+    );
+    let figure = |outcome: &Outcome| outcome.summary["tau_reac_error_rms_nm"];
+    // Measured: 3.66e-4 N·m noise-free, 5.60e-4 N·m with the 16 384-count encoder, differenced
+    // velocity and 5 mA current noise.
+    assert!(
+        figure(&noisy) > 1.2 * figure(&ideal),
+        "{} vs {}",
+        figure(&noisy),
+        figure(&ideal)
+    );
+    let measured = noisy.trace.column("theta_motor_measured").expect("column");
+    let quantum = std::f64::consts::TAU / 16384.0;
+    assert!(
+        measured
+            .iter()
+            .all(|theta| ((theta / quantum) - (theta / quantum).round()).abs() < 1e-6)
+    );
+}
+
+#[test]
+fn unknown_and_unusable_requests_are_errors() {
+    let model = three_inertia();
+    let options = RunOptions {
+        duration: Some(0.1),
+        realistic_sensors: false,
+        seed: 0,
+        progress: None,
+    };
+    match scenario::run(&model, "pid-m4", &options) {
+        Err(scenario::ScenarioError::Unknown { known, .. }) => {
+            assert_eq!(
+                known,
+                ["rigid-motion", "ring-modes", "pid-m1", "pid-m2", "pid-m3"]
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    for duration in [-1.0, 0.0, f64::NAN, f64::INFINITY, 1e9] {
+        let options = RunOptions {
+            duration: Some(duration),
+            ..options
+        };
+        assert!(matches!(
+            scenario::run(&model, "ring-modes", &options),
+            Err(scenario::ScenarioError::BadOption(_))
+        ));
+    }
+    let mut without_pid = three_inertia();
+    if let ir::Plant::Chain(chain) = &mut without_pid.plant {
+        chain.pid = None;
+    }
+    let names: Vec<&str> = scenario::list(&without_pid)
+        .iter()
+        .map(|info| info.name)
+        .collect();
+    assert_eq!(names, ["rigid-motion", "ring-modes"]);
+}
+
+#[test]
+fn a_tustin_model_runs_and_its_observers_agree_with_zoh_on_slow_motion() {
+    let zoh = three_inertia();
+    let mut tustin = three_inertia();
+    tustin.discretization = ir::Discretization::Tustin;
+    let zoh_outcome = run(&zoh, "rigid-motion", false, 7);
+    let tustin_outcome = run(&tustin, "rigid-motion", false, 7);
+    let figure = |outcome: &Outcome, name: &str| outcome.summary[name];
+    let (zoh_torque, tustin_torque) = (
+        figure(&zoh_outcome, "tau_reac_error_rms_nm"),
+        figure(&tustin_outcome, "tau_reac_error_rms_nm"),
+    );
+    println!("tau_reac error rms: ZOH {zoh_torque:.4e}, Tustin {tustin_torque:.4e} N*m");
+    // The reaction-torque filters differ by O((g Ts)²/12) ≈ 1e-3 relative at g Ts = 0.1; the
+    // error is dominated by their common lag, so the figures agree closely (measured 4 %).
+    assert!(
+        (tustin_torque / zoh_torque - 1.0).abs() < 0.2,
+        "{zoh_torque} vs {tustin_torque}"
+    );
+    // The model observer's Tustin input map differs more from the held-input plant (measured
+    // 1.0e-3 rad against 4.8e-4 rad for ZOH); it must still track the move to 0.1 %.
+    let travel = tustin_outcome
+        .trace
+        .column("theta_m3_true")
+        .expect("column")
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let model_error = figure(&tustin_outcome, "theta_m3_model_error_rms_rad");
+    println!(
+        "model observer error rms with Tustin: {model_error:.4e} rad of a {travel:.3} rad move"
+    );
+    assert!(model_error < 1e-3 * travel, "{model_error} of {travel}");
+}
