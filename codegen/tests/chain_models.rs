@@ -194,11 +194,15 @@ fn an_unobservable_model_observer_is_a_located_error() {
 
 #[test]
 fn a_high_bandwidth_is_a_warning_and_still_generates() {
-    let source = three_inertia_source();
+    let source = three_inertia_source().replace(
+        "derivative_bandwidth = 150 rad/s",
+        "derivative_bandwidth = 2000 rad/s",
+    );
     let (model, source_map) = compile(&source);
     let generated =
         generate(&model, &source_map, &options("m.plant", Float::F64, false)).expect("generates");
     let rendered = render(&generated.warnings, &source);
+    assert!(rendered.contains("W0501"), "{rendered}");
     insta::assert_snapshot!(rendered);
 }
 

@@ -86,9 +86,9 @@ fn three_inertia_parameters_are_in_si_under_their_paths() {
     check("coupling.m2-m3.damping", 0.084 * 0.03 * 0.03);
     check("observer.disturbance.bandwidth", 100.0);
     check("observer.disturbance.nominal_inertia", 209e-7);
-    check("observer.position.derivative_bandwidth", 2000.0);
-    check("controller.pid.kp", 2.0);
-    check("controller.pid.ki", 0.5);
+    check("observer.position.derivative_bandwidth", 150.0);
+    check("controller.pid.kp", 0.05);
+    check("controller.pid.kd", 0.05);
     // Every parameter path that came from the source is located in the source map.
     let compiled = compile(&source);
     for path in [

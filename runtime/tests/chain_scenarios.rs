@@ -16,7 +16,8 @@ fn reduced_duration(name: &str) -> f64 {
     match name {
         "rigid-motion" => 2.0,
         "ring-modes" => 1.2,
-        _ => 1.5,
+        // Long enough for the slowest PID step (three-inertia, about 4.4 s) to settle.
+        _ => 6.0,
     }
 }
 
@@ -44,15 +45,18 @@ const MEASURED: &[(&str, &str, &str, f64)] = &[
     ("three-inertia", "ring-modes", "theta_m1_recursive_error_rms_rad", 8.841e-2),
     ("three-inertia", "ring-modes", "theta_m1_model_error_rms_rad", 5.914e-2),
     ("three-inertia", "ring-modes", "theta_m3_model_error_rms_rad", 7.985e-2),
-    // The model's PID gains make every three-inertia PID scenario a ±3 A limit cycle (the
-    // chain's anchored modes have damping ratios near 6e-4); these figures pin that behaviour
-    // until the model is retuned.
-    ("three-inertia", "pid-m1", "overshoot_percent", 8.901e1),
-    ("three-inertia", "pid-m1", "theta_m1_model_error_rms_rad", 1.423e-2),
-    ("three-inertia", "pid-m2", "overshoot_percent", 9.126e1),
-    ("three-inertia", "pid-m2", "theta_m2_model_error_rms_rad", 2.036e-2),
-    ("three-inertia", "pid-m3", "overshoot_percent", 1.103e2),
-    ("three-inertia", "pid-m3", "theta_m3_model_error_rms_rad", 2.959e-2),
+    // Sensorless PID of each mass settles without overshoot (asserted separately below) in
+    // about 4.3 s: the loop stays well below the almost undamped anchored modes.
+    ("three-inertia", "pid-m1", "settling_time_2pct_s", 4.428e0),
+    ("three-inertia", "pid-m1", "current_peak_a", 3.735e-1),
+    ("three-inertia", "pid-m1", "steady_state_error_rad", 6.047e-3),
+    ("three-inertia", "pid-m1", "theta_m1_model_error_rms_rad", 3.891e-4),
+    ("three-inertia", "pid-m2", "settling_time_2pct_s", 4.323e0),
+    ("three-inertia", "pid-m2", "current_peak_a", 3.925e-1),
+    ("three-inertia", "pid-m2", "theta_m2_model_error_rms_rad", 5.434e-4),
+    ("three-inertia", "pid-m3", "settling_time_2pct_s", 4.260e0),
+    ("three-inertia", "pid-m3", "current_peak_a", 4.089e-1),
+    ("three-inertia", "pid-m3", "theta_m3_model_error_rms_rad", 6.738e-4),
     ("two-inertia", "rigid-motion", "tau_reac_error_rms_nm", 5.286e-5),
     ("two-inertia", "rigid-motion", "tau_reac_true_rms_nm", 1.782e-3),
     ("two-inertia", "rigid-motion", "theta_load_model_error_rms_rad", 3.171e-4),
@@ -64,7 +68,7 @@ const MEASURED: &[(&str, &str, &str, f64)] = &[
     ("two-inertia", "pid-m1", "overshoot_percent", 1.328e1),
     ("two-inertia", "pid-m1", "settling_time_2pct_s", 1.203e0),
     ("two-inertia", "pid-m1", "current_peak_a", 3.898e-1),
-    ("two-inertia", "pid-m1", "theta_load_model_error_rms_rad", 1.198e-4),
+    ("two-inertia", "pid-m1", "theta_load_model_error_rms_rad", 5.674e-5),
 ];
 
 #[test]
@@ -109,6 +113,12 @@ fn every_chain_scenario_stays_within_its_regression_bounds() {
                     outcome.trace.column(series).is_some(),
                     "{name}: plot of missing column {series}"
                 );
+            }
+            if model.name == "three-inertia" && name.starts_with("pid-") {
+                let overshoot = outcome.summary.get("overshoot_percent").copied();
+                if !overshoot.is_some_and(|percent| percent < 2.0) {
+                    failures.push(format!("three-inertia {name}: overshoot {overshoot:?} %"));
+                }
             }
             for (model_name, scenario_name, figure, measured) in MEASURED {
                 if *model_name != model.name || *scenario_name != name {

@@ -45,7 +45,7 @@ pub fn three_inertia_chain() -> Chain {
                 friction,
             }),
             position: Some(RecursivePositionObserver {
-                derivative_bandwidth: 2000.0,
+                derivative_bandwidth: 150.0,
             }),
             model: Some(ModelObserver {
                 method: ModelObserverMethod::Kalman {
@@ -74,9 +74,9 @@ pub fn three_inertia_chain() -> Chain {
         pid: Some(Pid {
             target: MassId(2),
             estimator: PositionEstimator::Model,
-            kp: 2.0,
-            ki: 0.5,
-            kd: 0.1,
+            kp: 0.05,
+            ki: 0.0,
+            kd: 0.05,
             derivative_bandwidth: 200.0,
         }),
     }

@@ -65,7 +65,7 @@ pub fn three_inertia() -> ir::Model {
                 friction,
             }),
             position: Some(ir::RecursivePositionObserver {
-                derivative_bandwidth: 2000.0,
+                derivative_bandwidth: 150.0,
             }),
             model: Some(ir::ModelObserver {
                 method: ir::ModelObserverMethod::Kalman {
@@ -77,9 +77,9 @@ pub fn three_inertia() -> ir::Model {
         pid: Some(ir::Pid {
             target: ir::MassId(2),
             estimator: ir::PositionEstimator::Model,
-            kp: 2.0,
-            ki: 0.5,
-            kd: 0.1,
+            kp: 0.05,
+            ki: 0.0,
+            kd: 0.05,
             derivative_bandwidth: 200.0,
         }),
     };
