@@ -58,8 +58,8 @@ pub fn model_text(file_name: &str) -> String {
     std::fs::read_to_string(&path).unwrap_or_else(|error| panic!("{}: {error}", path.display()))
 }
 
-/// The generated items of `model`: the manipulator's dynamics, observers and acceleration
-/// controller, then the hybrid controller, formatted.
+/// The generated items of `model` (dynamics, observers, acceleration controller and hybrid
+/// controller), formatted.
 pub fn generated_items(model: &Model, source_map: &SourceMap, float: Float) -> String {
     let arm = manipulator(model);
     let options = EmitOptions {
@@ -67,12 +67,8 @@ pub fn generated_items(model: &Model, source_map: &SourceMap, float: Float) -> S
         module: true,
         model_path: "model.plant".into(),
     };
-    let mut tokens = plantc_codegen::manipulator::emit(model, arm, source_map, &options)
-        .unwrap_or_else(|errors| panic!("dynamics emit: {errors:?}"));
-    tokens.extend(
-        plantc_codegen::manipulator::control::emit_controllers(model, arm, source_map, &options)
-            .unwrap_or_else(|errors| panic!("controller emit: {errors:?}")),
-    );
+    let tokens = plantc_codegen::manipulator::emit(model, arm, source_map, &options)
+        .unwrap_or_else(|errors| panic!("manipulator emit: {errors:?}"));
     plantc_codegen::emit::format_items(tokens).unwrap_or_else(|error| panic!("format: {error}"))
 }
 
