@@ -6,7 +6,10 @@ use plantc_dsl::ir::{Friction, FrictionTable};
 /// `viscous·v + coulomb·clamp(v / v_s, −1, 1) + table(v)`.
 pub fn friction_torque(friction: &Friction, velocity: f64) -> f64 {
     let ramp = (velocity / friction.coulomb_smoothing_velocity).clamp(-1.0, 1.0);
-    let table = friction.table.as_ref().map_or(0.0, |table| table_torque(table, velocity));
+    let table = friction
+        .table
+        .as_ref()
+        .map_or(0.0, |table| table_torque(table, velocity));
     friction.viscous * velocity + friction.coulomb * ramp + table
 }
 
@@ -33,7 +36,10 @@ mod tests {
     use super::*;
 
     fn table() -> FrictionTable {
-        FrictionTable { velocity: vec![-1.0, 0.0, 2.0], torque: vec![-3.0, 0.0, 4.0] }
+        FrictionTable {
+            velocity: vec![-1.0, 0.0, 2.0],
+            torque: vec![-3.0, 0.0, 4.0],
+        }
     }
 
     #[test]

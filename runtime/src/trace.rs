@@ -31,7 +31,10 @@ impl Trace {
         Trace {
             columns: columns
                 .into_iter()
-                .map(|(name, unit)| Column { name: name.to_owned(), unit: unit.to_owned() })
+                .map(|(name, unit)| Column {
+                    name: name.to_owned(),
+                    unit: unit.to_owned(),
+                })
                 .collect(),
             rows: Vec::new(),
         }
@@ -63,8 +66,11 @@ impl Trace {
     /// CSV with a header row `name [unit]`.
     pub fn to_csv(&self) -> String {
         let mut out = String::new();
-        let header: Vec<String> =
-            self.columns.iter().map(|c| format!("{} [{}]", c.name, c.unit)).collect();
+        let header: Vec<String> = self
+            .columns
+            .iter()
+            .map(|c| format!("{} [{}]", c.name, c.unit))
+            .collect();
         out.push_str(&header.join(","));
         out.push('\n');
         for row in &self.rows {
