@@ -9,7 +9,10 @@
 //! motor; manipulator: joints), `sample_time_s`, `parameters`; chains add `masses`,
 //! `total_inertia_kg_m2`, `modes_rad_s`, `modes_hz`, `mode_shapes`; manipulators add `joints`
 //! (`name`, `type`, `limits`: `lower`, `upper`, `velocity`, `effort` or null) and `tool_link`.
-//! Further sections (operation counts of the generated code) extend [`sections`].
+//! Both kinds add `operation_counts`: for every generated function or `step`, its additions,
+//! multiplications, divisions, comparisons, sines/cosines, square roots and `flops` (the sum
+//! without comparisons), counted by the code generator on what it emits; when the model cannot
+//! be generated the key is absent and the generator's diagnostics are printed on stderr.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -18,7 +21,7 @@ use std::process::ExitCode;
 use plantc_dsl::{facts, ir};
 use serde_json::{Map, Value, json};
 
-use super::load::{Loaded, load_model, plant_kind};
+use super::load::{Loaded, load_model, plant_kind, print_diagnostics};
 
 /// Arguments of `plantc inspect`.
 #[derive(Debug, clap::Args)]
@@ -70,9 +73,66 @@ pub fn sections(loaded: &Loaded) -> Map<String, Value> {
         ir::Plant::Chain(chain) => chain_sections(chain, &mut report),
         ir::Plant::Manipulator(manipulator) => manipulator_sections(manipulator, &mut report),
     }
-    // Operation counts of the generated code belong here, computed by the code generator.
+    if let Some(counts) = operation_counts(loaded) {
+        report.insert("operation_counts".into(), counts);
+    }
     report.insert("parameters".into(), json!(facts::parameters(model)));
     report
+}
+
+/// Operation counts of the generated code as JSON rows, or `None` (diagnostics printed) when
+/// the model cannot be generated.
+fn operation_counts(loaded: &Loaded) -> Option<Value> {
+    match plantc_codegen::operation_counts(&loaded.model, &loaded.source_map) {
+        Ok(counts) => Some(Value::Array(
+            counts
+                .iter()
+                .map(|entry| {
+                    let count = &entry.count;
+                    json!({
+                        "function": entry.function,
+                        "additions": count.additions,
+                        "multiplications": count.multiplications,
+                        "divisions": count.divisions,
+                        "comparisons": count.comparisons,
+                        "sines_cosines": count.sines_cosines,
+                        "square_roots": count.square_roots,
+                        "flops": count.flops(),
+                    })
+                })
+                .collect(),
+        )),
+        Err(diagnostics) => {
+            print_diagnostics(&diagnostics, &loaded.path_display, &loaded.source);
+            None
+        }
+    }
+}
+
+fn operation_counts_text(report: &Map<String, Value>, out: &mut String) {
+    let Some(Value::Array(rows)) = report.get("operation_counts") else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "
+operation counts of the generated code, per call:\n  {:<34} {:>6} {:>6} {:>6} {:>6} {:>8} {:>6}",
+        "function", "add", "mul", "div", "cmp", "sin/cos", "flops"
+    );
+    let field = |row: &Value, key: &str| row.get(key).and_then(Value::as_u64).unwrap_or(0);
+    for row in rows {
+        let _ = writeln!(
+            out,
+            "  {:<34} {:>6} {:>6} {:>6} {:>6} {:>8} {:>6}",
+            row.get("function").and_then(Value::as_str).unwrap_or(""),
+            field(row, "additions"),
+            field(row, "multiplications"),
+            field(row, "divisions"),
+            field(row, "comparisons"),
+            field(row, "sines_cosines"),
+            field(row, "flops"),
+        );
+    }
 }
 
 fn chain_sections(chain: &ir::Chain, report: &mut Map<String, Value>) {
@@ -178,6 +238,7 @@ fn text_report(loaded: &Loaded, report: &Map<String, Value>) -> String {
         ir::Plant::Chain(chain) => chain_text(chain, report, &mut out),
         ir::Plant::Manipulator(manipulator) => manipulator_text(manipulator, &mut out),
     }
+    operation_counts_text(report, &mut out);
     let _ = writeln!(
         out,
         "\nparameters (SI; where written, or the enclosing block for a default):"
@@ -333,6 +394,15 @@ mod tests {
         let total = report["total_inertia_kg_m2"].as_f64().expect("total");
         assert!((total - 16707.687e-7).abs() < 1e-15);
         assert_eq!(report["parameters"]["coupling.motor-m1.stiffness"], 1.458);
+        let counts = report["operation_counts"]
+            .as_array()
+            .expect("operation counts");
+        let controller = counts
+            .iter()
+            .find(|row| row["function"] == "Controller::step")
+            .expect("Controller::step is counted");
+        assert!(controller["flops"].as_u64().is_some_and(|flops| flops > 0));
+        assert_eq!(controller["divisions"], 0);
     }
 
     #[test]
@@ -346,6 +416,21 @@ mod tests {
         assert_eq!(joints[1]["limits"]["velocity"], 6.0);
         assert_eq!(joints[1]["limits"]["effort"], Value::Null);
         assert_eq!(report["parameters"]["link.forearm.mass"], 1.0);
+        let counts = report["operation_counts"]
+            .as_array()
+            .expect("operation counts");
+        let functions: Vec<&str> = counts
+            .iter()
+            .filter_map(|row| row["function"].as_str())
+            .collect();
+        for function in [
+            "mass_matrix",
+            "inverse_dynamics",
+            "gravity_torque",
+            "tool_jacobian",
+        ] {
+            assert!(functions.contains(&function), "{function} in {functions:?}");
+        }
     }
 
     #[test]
