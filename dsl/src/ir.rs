@@ -442,6 +442,42 @@ pub enum TaskAxis {
     Rz,
 }
 
+impl TaskAxis {
+    /// Every axis, in the order of the tool Jacobian's rows.
+    pub const ALL: [TaskAxis; 6] = [
+        TaskAxis::X,
+        TaskAxis::Y,
+        TaskAxis::Z,
+        TaskAxis::Rx,
+        TaskAxis::Ry,
+        TaskAxis::Rz,
+    ];
+
+    /// Row of this axis in the 6-row tool Jacobian (`vx vy vz wx wy wz`).
+    pub const fn jacobian_row(self) -> usize {
+        match self {
+            TaskAxis::X => 0,
+            TaskAxis::Y => 1,
+            TaskAxis::Z => 2,
+            TaskAxis::Rx => 3,
+            TaskAxis::Ry => 4,
+            TaskAxis::Rz => 5,
+        }
+    }
+
+    /// The axis as a model writes it (`x`, `ry`, …).
+    pub const fn name(self) -> &'static str {
+        match self {
+            TaskAxis::X => "x",
+            TaskAxis::Y => "y",
+            TaskAxis::Z => "z",
+            TaskAxis::Rx => "rx",
+            TaskAxis::Ry => "ry",
+            TaskAxis::Rz => "rz",
+        }
+    }
+}
+
 /// Workspace hybrid force/position control (MATH.md §3):
 /// `ẍ_ref = S_p(K_p(x_cmd − x) − K_v ẋ) + S_f K_f (F_cmd − F̂)`,
 /// `q̈_ref = J⁻¹(ẍ_ref − J̇ q̇)`, then the per-joint acceleration controller.

@@ -18,6 +18,7 @@ pub mod eval;
 pub mod facts;
 pub mod ir;
 pub mod lower;
+pub mod number;
 pub mod suggest;
 pub mod syntax;
 pub mod units;

@@ -339,30 +339,9 @@ fn manipulator_text(manipulator: &ir::Manipulator, out: &mut String) {
     let _ = writeln!(out, "  tool on link {tool_link}");
 }
 
-/// Up to six significant digits, without trailing zeros.
+/// Six significant digits, without trailing zeros.
 fn format_number(value: f64) -> String {
-    if value == 0.0 || !value.is_finite() {
-        return format!("{value}");
-    }
-    let magnitude = value.abs().log10().floor();
-    if !(-4.0..=7.0).contains(&magnitude) {
-        let text = format!("{value:.5e}");
-        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
-        let mantissa = if mantissa.contains('.') {
-            mantissa.trim_end_matches('0').trim_end_matches('.')
-        } else {
-            mantissa
-        };
-        return format!("{mantissa}e{exponent}");
-    }
-    // `magnitude` is within -4..=7, so the precision is within 0..=9.
-    let decimals = (5.0 - magnitude).max(0.0) as usize;
-    let text = format!("{value:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        text
-    }
+    plantc_dsl::number::format_significant(value, 6)
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@ use plantc_codegen::Float;
 use plantc_dsl::ir::TaskAxis;
 use plantc_runtime::manipulator::Arm;
 use plantc_runtime::manipulator::analysis::{correlation, rms_error};
-use plantc_runtime::manipulator::control::{task_axes, task_axis_row};
+use plantc_runtime::manipulator::control::task_axes;
 use plantc_runtime::manipulator::environment::Wall;
 use plantc_runtime::manipulator::scenarios::{self, force};
 use plantc_runtime::manipulator::simulation::ArmSimulation;
@@ -70,7 +70,7 @@ fn run_generated(
         .find(|axis| matches!(axis, TaskAxis::X | TaskAxis::Y | TaskAxis::Z))
         .expect("a translational force axis");
     let axes = task_axes(gains);
-    let force_row = task_axis_row(force_axis);
+    let force_row = force_axis.jacobian_row();
     let force_index = axes
         .iter()
         .position(|&axis| axis == force_axis)
@@ -99,7 +99,7 @@ fn run_generated(
         .copied()
         .filter(|axis| matches!(axis, TaskAxis::X | TaskAxis::Y | TaskAxis::Z))
         .min()
-        .map(task_axis_row);
+        .map(|axis| axis.jacobian_row());
     let mut simulation = ArmSimulation::new(
         &arm,
         &initial_positions,

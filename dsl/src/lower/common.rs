@@ -51,30 +51,9 @@ pub enum Range {
     Positive,
 }
 
-/// Formats a number with about five significant digits, without trailing zeros.
+/// Formats a number with five significant digits, without trailing zeros.
 pub fn pretty(value: f64) -> String {
-    if value == 0.0 || !value.is_finite() {
-        return format!("{value}");
-    }
-    let magnitude = value.abs().log10().floor();
-    if !(-3.0..=9.0).contains(&magnitude) {
-        let text = format!("{value:.4e}");
-        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
-        let mantissa = if mantissa.contains('.') {
-            mantissa.trim_end_matches('0').trim_end_matches('.')
-        } else {
-            mantissa
-        };
-        return format!("{mantissa}e{exponent}");
-    }
-    // `magnitude` is within -3..=9, so the precision is within 0..=7.
-    let decimals = (4.0 - magnitude).max(0.0) as usize;
-    let text = format!("{value:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        text
-    }
+    crate::number::format_significant(value, 5)
 }
 
 /// A friction table as read: SI points, the rows with their spans, the table's span.
@@ -750,20 +729,4 @@ pub fn wrong_unit(
         format!("`{name}` expects {}", expected.spelling),
     )
     .with_help(help)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::pretty;
-
-    #[test]
-    fn pretty_numbers() {
-        assert_eq!(pretty(628.3185307), "628.32");
-        assert_eq!(pretty(0.001), "0.001");
-        assert_eq!(pretty(100.0), "100");
-        assert_eq!(pretty(-2.5), "-2.5");
-        assert_eq!(pretty(1e-9), "1e-9");
-        assert_eq!(pretty(-2.09e-12), "-2.09e-12");
-        assert_eq!(pretty(123456.0), "123456");
-    }
 }

@@ -106,18 +106,20 @@ pub(super) fn lower_observers(
     }
 }
 
-const TASK_AXES: &[&str] = &["x", "y", "z", "rx", "ry", "rz"];
+const TASK_AXES: [&str; 6] = {
+    let mut names = [""; 6];
+    let mut index = 0;
+    while index < 6 {
+        names[index] = ir::TaskAxis::ALL[index].name();
+        index += 1;
+    }
+    names
+};
 
 fn task_axis(word: &str) -> Option<ir::TaskAxis> {
-    Some(match word {
-        "x" => ir::TaskAxis::X,
-        "y" => ir::TaskAxis::Y,
-        "z" => ir::TaskAxis::Z,
-        "rx" => ir::TaskAxis::Rx,
-        "ry" => ir::TaskAxis::Ry,
-        "rz" => ir::TaskAxis::Rz,
-        _ => return None,
-    })
+    ir::TaskAxis::ALL
+        .into_iter()
+        .find(|axis| axis.name() == word)
 }
 
 fn axes(
@@ -158,7 +160,7 @@ fn axes(
             context.report(unknown_word(
                 &format!("{:?}", element.value),
                 element.span,
-                TASK_AXES,
+                &TASK_AXES,
                 "task axis",
             ));
             continue;
@@ -174,7 +176,7 @@ fn axes(
                 .with_help("list each axis once"),
             ),
             Some(axis) => out.push((axis, element.span)),
-            None => context.report(unknown_word(word, element.span, TASK_AXES, "task axis")),
+            None => context.report(unknown_word(word, element.span, &TASK_AXES, "task axis")),
         }
     }
     out

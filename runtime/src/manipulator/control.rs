@@ -40,30 +40,6 @@ use plantc_dsl::ir::{ForceController, Model, TaskAxis};
 use super::Arm;
 use super::observers::{DisturbanceObserver, TorqueEstimate, TorqueEstimator};
 
-/// Row of a task axis in the 6-row tool Jacobian.
-pub fn task_axis_row(axis: TaskAxis) -> usize {
-    match axis {
-        TaskAxis::X => 0,
-        TaskAxis::Y => 1,
-        TaskAxis::Z => 2,
-        TaskAxis::Rx => 3,
-        TaskAxis::Ry => 4,
-        TaskAxis::Rz => 5,
-    }
-}
-
-/// Short name of a task axis (`x`, `ry`, …), for trace columns.
-pub fn task_axis_name(axis: TaskAxis) -> &'static str {
-    match axis {
-        TaskAxis::X => "x",
-        TaskAxis::Y => "y",
-        TaskAxis::Z => "z",
-        TaskAxis::Rx => "rx",
-        TaskAxis::Ry => "ry",
-        TaskAxis::Rz => "rz",
-    }
-}
-
 /// The controlled task axes: force ∪ position axes, in Jacobian row order.
 pub fn task_axes(force: &ForceController) -> Vec<TaskAxis> {
     let mut axes: Vec<TaskAxis> = force
@@ -80,7 +56,7 @@ pub fn task_axes(force: &ForceController) -> Vec<TaskAxis> {
 /// The rows `axes` of a 6 × n Jacobian.
 pub fn task_jacobian(jacobian: &DMatrix<f64>, axes: &[TaskAxis]) -> DMatrix<f64> {
     DMatrix::from_fn(axes.len(), jacobian.ncols(), |row, column| {
-        jacobian[(task_axis_row(axes[row]), column)]
+        jacobian[(axes[row].jacobian_row(), column)]
     })
 }
 
@@ -366,7 +342,7 @@ impl HybridForceController {
         let velocity_product = arm.tool_jacobian_dot_qd(positions, velocities);
         let task_acceleration = DVector::from_fn(self.axes.len(), |row, _| {
             let axis = self.axes[row];
-            let jacobian_row = task_axis_row(axis);
+            let jacobian_row = axis.jacobian_row();
             let command = if self.gains.force_axes.contains(&axis) {
                 self.gains.kf * (reference.force[jacobian_row] - force_estimate[row])
             } else {

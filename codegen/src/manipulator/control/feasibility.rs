@@ -18,7 +18,6 @@ use nalgebra::DMatrix;
 use plantc_dsl::ir::{JointKind, Manipulator};
 use plantc_dsl::{Diagnostic, SourceMap};
 
-use super::task_jacobian_row;
 use crate::manipulator::{DynamicsFunction, PreparedArm, derive};
 use crate::symbolic::{Inputs, evaluate};
 
@@ -114,15 +113,11 @@ pub fn check_force_axes(arm: &Manipulator, source_map: &SourceMap) -> Result<(),
     let rows: Vec<usize> = force
         .force_axes
         .iter()
-        .map(|&axis| task_jacobian_row(axis))
+        .map(|&axis| axis.jacobian_row())
         .collect();
     match best_force_row_conditioning(arm, &rows) {
         Some(conditioning) if conditioning <= RANK_TOLERANCE => {
-            let names: Vec<&str> = force
-                .force_axes
-                .iter()
-                .map(|&axis| super::task_axis_name(axis))
-                .collect();
+            let names: Vec<&str> = force.force_axes.iter().map(|&axis| axis.name()).collect();
             let mut diagnostic = Diagnostic::error(
                 plantc_dsl::codes::INCONSISTENT,
                 format!(

@@ -62,30 +62,6 @@ use crate::EmitOptions;
 use crate::emit::{OperationCount, float_literal, float_type};
 use joint_filters::{FilterBank, discrete_bank, emit_bank_step, state_field};
 
-/// Row of a task axis in the 6-row tool Jacobian (`vx vy vz wx wy wz`).
-pub fn task_jacobian_row(axis: TaskAxis) -> usize {
-    match axis {
-        TaskAxis::X => 0,
-        TaskAxis::Y => 1,
-        TaskAxis::Z => 2,
-        TaskAxis::Rx => 3,
-        TaskAxis::Ry => 4,
-        TaskAxis::Rz => 5,
-    }
-}
-
-/// Short name of a task axis, as the model writes it.
-pub fn task_axis_name(axis: TaskAxis) -> &'static str {
-    match axis {
-        TaskAxis::X => "x",
-        TaskAxis::Y => "y",
-        TaskAxis::Z => "z",
-        TaskAxis::Rx => "rx",
-        TaskAxis::Ry => "ry",
-        TaskAxis::Rz => "rz",
-    }
-}
-
 /// How one task row is controlled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RowLaw {
@@ -121,7 +97,7 @@ pub fn task_rows(force: &ForceController) -> Vec<TaskRow> {
     axes.dedup();
     axes.into_iter()
         .map(|axis| {
-            let jacobian_row = task_jacobian_row(axis);
+            let jacobian_row = axis.jacobian_row();
             let law = if force.force_axes.contains(&axis) {
                 RowLaw::Force
             } else if jacobian_row < 3 {
@@ -330,21 +306,17 @@ pub fn emit_controllers(
     let damping_squared = float_literal(gains.singularity_damping.powi(2), float);
     let negative_damping_squared = float_literal(-gains.singularity_damping.powi(2), float);
     let damping = float_literal(gains.singularity_damping, float);
-    let axis_names: Vec<&str> = rows.iter().map(|row| task_axis_name(row.axis)).collect();
+    let axis_names: Vec<&str> = rows.iter().map(|row| row.axis.name()).collect();
     let task_rows_doc = crate::emit::doc_attributes(&format!(
         "Number of task rows of the hybrid controller: the force and position axes \
          `[{}]`, in this order.",
         axis_names.join(", ")
     ));
-    let force_names: Vec<&str> = gains
-        .force_axes
-        .iter()
-        .map(|&axis| task_axis_name(axis))
-        .collect();
+    let force_names: Vec<&str> = gains.force_axes.iter().map(|&axis| axis.name()).collect();
     let position_names: Vec<&str> = gains
         .position_axes
         .iter()
-        .map(|&axis| task_axis_name(axis))
+        .map(|&axis| axis.name())
         .collect();
     let controller_doc = crate::emit::doc_attributes(&format!(
         "Workspace hybrid force/position controller: force control along `[{}]`, position \

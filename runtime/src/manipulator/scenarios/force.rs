@@ -40,9 +40,7 @@ use crate::manipulator::Arm;
 use crate::manipulator::analysis::{
     correlation, max_abs_error, overshoot, rms, rms_error, settling_time,
 };
-use crate::manipulator::control::{
-    HybridForceController, TaskReference, task_axes, task_axis_name, task_axis_row, task_jacobian,
-};
+use crate::manipulator::control::{HybridForceController, TaskReference, task_axes, task_jacobian};
 use crate::manipulator::environment::Wall;
 use crate::manipulator::simulation::ArmSimulation;
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError};
@@ -206,7 +204,7 @@ pub fn run(
     let axes = task_axes(gains);
     let initial_positions = working_configuration(arm, manipulator, &axes);
     let (initial_tool_position, initial_tool_rotation) = arm.tool_pose(&initial_positions);
-    let force_row = task_axis_row(force_axis);
+    let force_row = force_axis.jacobian_row();
     let lowest_bandwidth = estimator
         .bandwidth
         .iter()
@@ -227,7 +225,7 @@ pub fn run(
     let translational_position_rows: Vec<usize> = gains
         .position_axes
         .iter()
-        .map(|&axis| task_axis_row(axis))
+        .map(|&axis| axis.jacobian_row())
         .filter(|&row| row < 3)
         .collect();
     let mut simulation = ArmSimulation::new(
@@ -239,7 +237,7 @@ pub fn run(
     );
     simulation.set_wall(Some(wall));
 
-    let force_name = task_axis_name(force_axis);
+    let force_name = force_axis.name();
     let mut columns: Vec<(String, String)> = vec![("time".into(), "s".into())];
     for (joint_idx, joint) in arm.joints().iter().enumerate() {
         let (p, v, _) = joint_units(joint.kind);
@@ -253,11 +251,8 @@ pub fn run(
         columns.push((format!("tool_{name}_command"), "m".into()));
     }
     for &axis in &axes {
-        let unit = if task_axis_row(axis) < 3 { "N" } else { "N*m" };
-        columns.push((
-            format!("force_{}_estimate", task_axis_name(axis)),
-            unit.into(),
-        ));
+        let unit = if axis.jacobian_row() < 3 { "N" } else { "N*m" };
+        columns.push((format!("force_{}_estimate", axis.name()), unit.into()));
     }
     columns.push((format!("force_{force_name}_true"), "N".into()));
     columns.push((format!("force_{force_name}_command"), "N".into()));
@@ -281,7 +276,7 @@ pub fn run(
         let mut position_command = initial_tool_position;
         if profile == Profile::Step {
             if let Some(axis) = moving_axis {
-                position_command[task_axis_row(axis)] +=
+                position_command[axis.jacobian_row()] +=
                     POSITION_MOVE * smooth_unit_step((time - MOVE_START) / MOVE_DURATION);
             }
         }
@@ -372,7 +367,7 @@ pub fn run(
         },
     ];
     if let Some(axis) = moving_axis {
-        let name = task_axis_name(axis);
+        let name = axis.name();
         plots.push(PlotSpec {
             file_name: "position-response.png".into(),
             title: format!("Tool {name}: reference vs response"),
