@@ -2,7 +2,8 @@
 //!
 //! `E0xxx` are errors (the model is rejected), `W0xxx` warnings. Codes are stable: tests and
 //! users may match on them. Hundreds group the phase: `E00xx` syntax and input, `E01xx`
-//! units and values, `E02xx` names and structure, `E03xx` physical validity.
+//! units and values, `E02xx` names and structure, `E03xx` physical validity, `E05xx` code
+//! generation (reported by `plantc-codegen` while deriving, located through the source map).
 
 /// The text does not follow the grammar (also: an empty file).
 pub const SYNTAX: &str = "E0001";
@@ -61,9 +62,31 @@ pub const ZERO_AXIS: &str = "E0307";
 /// Joint limits with `lower >= upper`.
 pub const BAD_LIMITS: &str = "E0308";
 
+/// A discrete pole on or outside the unit circle.
+pub const UNSTABLE: &str = "E0501";
+/// The model observer cannot see every state from the reaction torque.
+pub const UNOBSERVABLE: &str = "E0502";
+/// The Kalman DARE has no stabilising solution or did not converge.
+pub const RICCATI: &str = "E0503";
+/// The requested Luenberger poles cannot be placed.
+pub const POLE_PLACEMENT: &str = "E0504";
+/// The PID controls something that is not a mass of the chain.
+pub const PID_TARGET: &str = "E0505";
+/// The PID needs an observer the model does not request.
+pub const PID_ESTIMATOR: &str = "E0506";
+/// A block could not be discretised (pole at 2/Ts for Tustin, non-finite coefficients).
+pub const DISCRETIZATION: &str = "E0507";
+/// Force axes the arm cannot act along: the Jacobian rows of the force axes are rank
+/// deficient at every sampled configuration.
+pub const FORCE_AXES_UNREACHABLE: &str = "E0508";
+/// A failure inside the emitter: a bug in plantc, never a user error.
+pub const INTERNAL_ERROR: &str = "E0599";
+
 /// An observer or filter bandwidth that the sample time cannot support well.
 pub const BANDWIDTH_HIGH: &str = "W0001";
 /// A Coulomb ramp so wide that friction acts like extra viscous friction.
 pub const COULOMB_RAMP_WIDE: &str = "W0002";
 /// A `let` constant that is never used.
 pub const UNUSED_LET: &str = "W0003";
+/// A derived filter bandwidth is high for the sample rate (code generation).
+pub const HIGH_BANDWIDTH: &str = "W0501";

@@ -16,7 +16,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use plantc_dsl::ir::{Chain, Friction, Model, ModelObserverMethod, PositionEstimator};
-use plantc_dsl::{Diagnostic, SourceMap};
+use plantc_dsl::{Diagnostic, SourceMap, codes};
 
 use super::{gains, systems};
 use crate::discretize::{self, ContinuousSystem, DiscreteSystem, DiscretizeError, pole_moduli};
@@ -24,26 +24,6 @@ use crate::discretize::{self, ContinuousSystem, DiscreteSystem, DiscretizeError,
 /// Source-map path of an observer block (`observer.<name>`, as `plantc_dsl` records it).
 pub fn observer_path(name: &str) -> String {
     format!("observer.{name}")
-}
-
-/// Error codes of the chain derivation.
-pub mod codes {
-    /// A discrete pole on or outside the unit circle.
-    pub const UNSTABLE: &str = "E0501";
-    /// The model observer cannot see every state from the reaction torque.
-    pub const UNOBSERVABLE: &str = "E0502";
-    /// The Kalman DARE has no stabilising solution or did not converge.
-    pub const RICCATI: &str = "E0503";
-    /// The requested Luenberger poles cannot be placed.
-    pub const POLE_PLACEMENT: &str = "E0504";
-    /// The PID controls something that is not a mass of the chain.
-    pub const PID_TARGET: &str = "E0505";
-    /// The PID needs an observer the model does not request.
-    pub const PID_ESTIMATOR: &str = "E0506";
-    /// A block could not be discretised (pole at 2/Ts for Tustin, non-finite coefficients).
-    pub const DISCRETIZATION: &str = "E0507";
-    /// A filter bandwidth is high for the sample rate.
-    pub const HIGH_BANDWIDTH: &str = "W0501";
 }
 
 /// Bandwidths above this fraction of the Nyquist frequency `π/Ts` draw a warning.

@@ -119,7 +119,7 @@ pub fn check_force_axes(arm: &Manipulator, source_map: &SourceMap) -> Result<(),
         Some(conditioning) if conditioning <= RANK_TOLERANCE => {
             let names: Vec<&str> = force.force_axes.iter().map(|&axis| axis.name()).collect();
             let mut diagnostic = Diagnostic::error(
-                plantc_dsl::codes::INCONSISTENT,
+                plantc_dsl::codes::FORCE_AXES_UNREACHABLE,
                 format!(
                     "the arm cannot exert force along the force axes [{}]: their rows of the tool \
                      Jacobian have rank below {} at every configuration tried",

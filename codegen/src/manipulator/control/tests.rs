@@ -128,7 +128,7 @@ fn force_axis_out_of_the_plane_is_rejected_at_the_force_controller() {
     let errors = emit_controllers(&model, arm, &source_map, &options(Float::F64))
         .expect_err("a planar arm cannot push along z");
     assert_eq!(errors.len(), 1);
-    assert_eq!(errors[0].code, plantc_dsl::codes::INCONSISTENT);
+    assert_eq!(errors[0].code, plantc_dsl::codes::FORCE_AXES_UNREACHABLE);
     assert_eq!(&source[errors[0].primary.span.range()], "controller force");
 }
 
