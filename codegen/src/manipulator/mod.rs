@@ -30,6 +30,7 @@ pub mod coriolis_recursive;
 pub mod friction;
 pub mod functions;
 pub mod gravity;
+pub mod joint_filters;
 pub mod kinematics;
 pub mod newton_euler;
 pub mod observers;
@@ -91,8 +92,7 @@ pub fn emit(
             ),
         ]);
     }
-    let observers =
-        observers::emit_observers(arm, model.sample_time, model.discretization, options.float);
+    let observers = observers::emit_observers(model, arm, source_map, options.float)?;
     let dynamics = emit_derived(&prepared, arm, &derived, options.float);
     let controller = acceleration::emit_acceleration_controller(arm, options.float);
     let measurement = if controller.is_empty() {

@@ -17,165 +17,93 @@
 //! is emitted as `inverse_dynamics(q, q̇, q̈̂)_i − J_n q̈̂_i`: one Newton–Euler pass instead of
 //! the interactive torque plus a mass matrix.
 //!
-//! Each one-state block `ẋ = −g x + bᵀu`, `y = c x + dᵀu` is discretised as the runtime does:
-//! ZOH `Φ = e^{−g Ts}`, `Γ = (1 − Φ)/g · b`, `c' = c`, `d' = d`; Tustin
-//! `W = 1/(1 + g Ts/2)`, `Φ = W (1 − g Ts/2)`, `Γ = W Ts b`, `c' = c W`,
-//! `d' = d + c W Ts/2 · b`. Step order: output `y[k] = c' x[k] + d'ᵀ u[k]`, then
-//! `x[k+1] = Φ x[k] + Γᵀ u[k]`.
+//! The filters are the banks of [`super::joint_filters`], discretised by
+//! [`crate::discretize`] like every other generated block; the hybrid `Controller` is emitted
+//! from the same banks.
 
-use plantc_dsl::ir::{Discretization, JointObserver, Manipulator};
-use proc_macro2::{Literal, TokenStream};
+use plantc_dsl::ir::{JointObserver, Manipulator, Model};
+use plantc_dsl::{Diagnostic, SourceMap};
+use proc_macro2::TokenStream;
 use quote::quote;
 
+use super::joint_filters::{BankInputs, FilterBank, emit_bank_step, located_discrete_bank};
 use crate::Float;
-use crate::emit::{LinearCombination, OperationCount, float_type};
-
-/// A discretised one-state block: `y = output x + Σ feedthrough·u`, `x⁺ = transition x + Σ input·u`.
-#[derive(Debug, Clone, PartialEq)]
-struct FirstOrderBlock {
-    transition: f64,
-    input: Vec<f64>,
-    output: f64,
-    feedthrough: Vec<f64>,
-}
-
-impl FirstOrderBlock {
-    fn new(
-        bandwidth: f64,
-        input: &[f64],
-        output: f64,
-        feedthrough: &[f64],
-        sample_time: f64,
-        method: Discretization,
-    ) -> Self {
-        match method {
-            Discretization::Zoh => {
-                let transition = (-bandwidth * sample_time).exp();
-                let scale = (1.0 - transition) / bandwidth;
-                FirstOrderBlock {
-                    transition,
-                    input: input.iter().map(|gain| gain * scale).collect(),
-                    output,
-                    feedthrough: feedthrough.to_vec(),
-                }
-            }
-            Discretization::Tustin => {
-                let w = 1.0 / (1.0 + 0.5 * bandwidth * sample_time);
-                FirstOrderBlock {
-                    transition: w * (1.0 - 0.5 * bandwidth * sample_time),
-                    input: input.iter().map(|gain| w * sample_time * gain).collect(),
-                    output: output * w,
-                    feedthrough: feedthrough
-                        .iter()
-                        .zip(input)
-                        .map(|(direct, gain)| direct + output * w * 0.5 * sample_time * gain)
-                        .collect(),
-                }
-            }
-        }
-    }
-
-    /// `(y, x⁺)` expressions for the state `state` and inputs `inputs`.
-    fn emit(
-        &self,
-        state: TokenStream,
-        inputs: &[TokenStream],
-        float: Float,
-    ) -> (TokenStream, TokenStream) {
-        let mut count = OperationCount::default();
-        let mut output = LinearCombination::new().term(self.output, state.clone());
-        let mut next = LinearCombination::new().term(self.transition, state);
-        for ((input, direct), gain) in inputs.iter().zip(&self.feedthrough).zip(&self.input) {
-            output.push(*direct, input.clone());
-            next.push(*gain, input.clone());
-        }
-        (output.emit(float, &mut count), next.emit(float, &mut count))
-    }
-}
-
-/// `u = [v, q̇]`: `b = [g, g² J_n]`, `c = 1`, `d = [0, −g J_n]`.
-fn observer_filter(
-    bandwidth: f64,
-    nominal_inertia: f64,
-    sample_time: f64,
-    method: Discretization,
-) -> FirstOrderBlock {
-    let velocity_gain = bandwidth * nominal_inertia;
-    FirstOrderBlock::new(
-        bandwidth,
-        &[bandwidth, bandwidth * velocity_gain],
-        1.0,
-        &[0.0, -velocity_gain],
-        sample_time,
-        method,
-    )
-}
-
-/// `s g/(s + g)`: `b = [g]`, `c = −g`, `d = [g]`.
-fn pseudo_derivative(bandwidth: f64, sample_time: f64, method: Discretization) -> FirstOrderBlock {
-    FirstOrderBlock::new(
-        bandwidth,
-        &[bandwidth],
-        -bandwidth,
-        &[bandwidth],
-        sample_time,
-        method,
-    )
-}
-
-fn element(index: usize) -> Literal {
-    Literal::usize_unsuffixed(index)
-}
+use crate::emit::{OperationCount, float_type};
 
 /// The observer types the model requests (nothing when it requests none).
 pub fn emit_observers(
+    model: &Model,
     arm: &Manipulator,
-    sample_time: f64,
-    method: Discretization,
+    source_map: &SourceMap,
     float: Float,
-) -> TokenStream {
+) -> Result<TokenStream, Vec<Diagnostic>> {
     let mut items = TokenStream::new();
     if let Some(observer) = &arm.observers.disturbance {
         items.extend(disturbance_observer(
-            arm,
-            observer,
-            sample_time,
-            method,
-            float,
-        ));
+            model, arm, observer, source_map, float,
+        )?);
     }
     if let Some(observer) = &arm.observers.reaction_torque {
-        items.extend(torque_estimator(arm, observer, sample_time, method, float));
+        items.extend(torque_estimator(model, arm, observer, source_map, float)?);
     }
-    items
+    Ok(items)
+}
+
+/// The discretised `bank` of `observer`, errors located at the observer's bandwidth.
+fn bank(
+    model: &Model,
+    arm: &Manipulator,
+    observer: &JointObserver,
+    bank: FilterBank,
+    source_map: &SourceMap,
+    observer_name: &str,
+) -> Result<crate::discretize::DiscreteSystem, Vec<Diagnostic>> {
+    located_discrete_bank(
+        arm,
+        observer,
+        bank,
+        model.sample_time,
+        model.discretization,
+        source_map,
+        &format!("observer.{observer_name}.bandwidth"),
+    )
+}
+
+/// The step's inputs: the `currents` and `velocities` parameters.
+fn parameter_inputs() -> BankInputs {
+    BankInputs {
+        currents: quote!(currents),
+        velocities: quote!(velocities),
+    }
 }
 
 fn disturbance_observer(
+    model: &Model,
     arm: &Manipulator,
     observer: &JointObserver,
-    sample_time: f64,
-    method: Discretization,
+    source_map: &SourceMap,
     float: Float,
-) -> TokenStream {
+) -> Result<TokenStream, Vec<Diagnostic>> {
     let float_type = float_type(float);
-    let mut estimates = Vec::new();
-    let mut next_states = Vec::new();
-    for (index, joint) in arm.joints.iter().enumerate() {
-        let i = element(index);
-        let bandwidth = observer.bandwidth.get(index).copied().unwrap_or(1.0);
-        let filter = observer_filter(bandwidth, joint.motor.nominal_inertia, sample_time, method);
-        let torque = super::acceleration::scaled(
-            joint.motor.nominal_torque_constant,
-            quote!(currents[#i]),
-            float,
-        );
-        let inputs = [torque, quote!(velocities[#i])];
-        let (estimate, next) = filter.emit(quote!(state[#i]), &inputs, float);
-        estimates.push(estimate);
-        next_states.push(next);
-    }
+    let system = bank(
+        model,
+        arm,
+        observer,
+        FilterBank::DisturbanceObserver,
+        source_map,
+        "disturbance",
+    )?;
+    let (step, estimate) = emit_bank_step(
+        &system,
+        FilterBank::DisturbanceObserver,
+        &quote!(self.state),
+        &parameter_inputs(),
+        "estimate",
+        float,
+        &mut OperationCount::default(),
+    );
     let zero = crate::emit::float_literal(0.0, float);
-    quote! {
+    Ok(quote! {
         /// Per-joint disturbance observers `τ̂_dis = LPF_g(K_tn I − J_n q̈)` (MATH.md §3), realised
         /// without an acceleration: `ẋ = −g x + g (K_tn I + g J_n q̇)`, `τ̂_dis = x − g J_n q̇`,
         /// discretised at compile time. State zero after `new` and `reset`.
@@ -204,49 +132,58 @@ fn disturbance_observer(
             /// `τ̂_dis[k]` (N·m, N) from the motor currents (A) and joint velocities (rad/s, m/s)
             /// of sample `k`; then advances to `k + 1`.
             pub fn step(&mut self, currents: &[#float_type; DOF], velocities: &[#float_type; DOF]) -> [#float_type; DOF] {
-                let state = self.state;
-                let estimate = [#(#estimates),*];
-                self.state = [#(#next_states),*];
-                estimate
+                #step
+                #estimate
             }
         }
-    }
+    })
 }
 
 fn torque_estimator(
+    model: &Model,
     arm: &Manipulator,
     observer: &JointObserver,
-    sample_time: f64,
-    method: Discretization,
+    source_map: &SourceMap,
     float: Float,
-) -> TokenStream {
+) -> Result<TokenStream, Vec<Diagnostic>> {
     let float_type = float_type(float);
-    let mut accelerations = Vec::new();
-    let mut next_differentiator = Vec::new();
-    let mut estimates = Vec::new();
-    let mut next_filter = Vec::new();
-    for (index, joint) in arm.joints.iter().enumerate() {
-        let i = element(index);
-        let bandwidth = observer.bandwidth.get(index).copied().unwrap_or(1.0);
-        let differentiator = pseudo_derivative(bandwidth, sample_time, method);
-        let (acceleration, next) = differentiator.emit(
-            quote!(differentiator_state[#i]),
-            &[quote!(velocities[#i])],
-            float,
-        );
-        accelerations.push(acceleration);
-        next_differentiator.push(next);
-        let filter = observer_filter(bandwidth, joint.motor.nominal_inertia, sample_time, method);
-        let (estimate, next) = filter.emit(
-            quote!(filter_state[#i]),
-            &[quote!(model_input[#i]), quote!(velocities[#i])],
-            float,
-        );
-        estimates.push(estimate);
-        next_filter.push(next);
-    }
+    let mut count = OperationCount::default();
+    let differentiator = bank(
+        model,
+        arm,
+        observer,
+        FilterBank::PseudoDifferentiator,
+        source_map,
+        "reaction_torque",
+    )?;
+    let filter = bank(
+        model,
+        arm,
+        observer,
+        FilterBank::TorqueEstimatorFilter,
+        source_map,
+        "reaction_torque",
+    )?;
+    let (differentiator_step, accelerations) = emit_bank_step(
+        &differentiator,
+        FilterBank::PseudoDifferentiator,
+        &quote!(self.differentiator_state),
+        &parameter_inputs(),
+        "acceleration",
+        float,
+        &mut count,
+    );
+    let (filter_step, external_torques) = emit_bank_step(
+        &filter,
+        FilterBank::TorqueEstimatorFilter,
+        &quote!(self.filter_state),
+        &parameter_inputs(),
+        "external_torque",
+        float,
+        &mut count,
+    );
     let model_inputs = arm.joints.iter().enumerate().map(|(index, joint)| {
-        let i = element(index);
+        let i = proc_macro2::Literal::usize_unsuffixed(index);
         let torque = super::acceleration::scaled(
             joint.motor.nominal_torque_constant,
             quote!(currents[#i]),
@@ -256,7 +193,7 @@ fn torque_estimator(
         quote!(#torque - (model[#i] - #nominal_inertia * acceleration[#i]) - friction[#i])
     });
     let zero = crate::emit::float_literal(0.0, float);
-    quote! {
+    Ok(quote! {
         /// One sample of the torque estimator.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct TorqueEstimate {
@@ -301,18 +238,15 @@ fn torque_estimator(
                 velocities: &[#float_type; DOF],
                 currents: &[#float_type; DOF],
             ) -> TorqueEstimate {
-                let differentiator_state = self.differentiator_state;
-                let acceleration = [#(#accelerations),*];
-                self.differentiator_state = [#(#next_differentiator),*];
+                #differentiator_step
+                let acceleration = #accelerations;
                 // τ̂_int + M_ii q̈̂ is the inverse dynamics at q̈̂.
                 let model = inverse_dynamics(positions, velocities, &acceleration);
                 let friction = friction_torque(velocities);
                 let model_input = [#(#model_inputs),*];
-                let filter_state = self.filter_state;
-                let external_torque = [#(#estimates),*];
-                self.filter_state = [#(#next_filter),*];
-                TorqueEstimate { external_torque, acceleration }
+                #filter_step
+                TorqueEstimate { external_torque: #external_torques, acceleration }
             }
         }
-    }
+    })
 }

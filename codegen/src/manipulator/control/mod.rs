@@ -20,7 +20,7 @@
 //! Per joint `i` with nominal `J_n`, `K_tn`, current limit `I_max`; at sample `k`:
 //!
 //! ```text
-//! τ̂_dis   = DOB(I, q̇)                                   (joint_filters, bandwidths g_dob)
+//! τ̂_dis   = DOB(I, q̇)                                   (super::joint_filters, bandwidths g_dob)
 //! q̈̂      = s g/(s + g) q̇                                (bandwidths g of the torque estimator)
 //! v_i     = K_tn I_i − interactive_torque(q, q̇, q̈̂)_i − (M_ii(q) − J_n) q̈̂_i − f_i(q̇_i)
 //! τ̂_ext   = LPF_g(v + g J_n q̇) − g J_n q̇                 (torque estimator, MATH.md §3)
@@ -46,10 +46,9 @@
 //! sample and `near_singular` is raised, instead of dividing by zero.
 
 pub mod feasibility;
-pub mod joint_filters;
 pub mod linear_algebra;
 #[cfg(test)]
-mod test_arms;
+pub(crate) mod test_arms;
 #[cfg(test)]
 mod tests;
 
@@ -58,9 +57,18 @@ use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+use super::joint_filters::{BankInputs, FilterBank, emit_bank_step, located_discrete_bank};
 use crate::EmitOptions;
 use crate::emit::{OperationCount, float_literal, float_type};
-use joint_filters::{FilterBank, discrete_bank, emit_bank_step, state_field};
+
+/// The state field of `Controller` that holds `bank`'s states.
+fn state_field(bank: FilterBank) -> proc_macro2::Ident {
+    crate::emit::ident::fixed(match bank {
+        FilterBank::DisturbanceObserver => "disturbance_observer_state",
+        FilterBank::PseudoDifferentiator => "pseudo_differentiator_state",
+        FilterBank::TorqueEstimatorFilter => "torque_estimator_state",
+    })
+}
 
 /// How one task row is controlled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,16 +167,15 @@ pub fn emit_controllers(
     };
     feasibility::check_force_axes(arm, source_map)?;
     let discretized = |observer, bank, path: &str| {
-        discrete_bank(arm, observer, bank, model.sample_time, model.discretization).map_err(|_| {
-            vec![
-                Diagnostic::error(
-                    plantc_dsl::codes::NOT_FINITE,
-                    "the observer's discrete coefficients are not finite numbers",
-                    source_map.locate(path),
-                )
-                .with_help("check the bandwidth and the sample time"),
-            ]
-        })
+        located_discrete_bank(
+            arm,
+            observer,
+            bank,
+            model.sample_time,
+            model.discretization,
+            source_map,
+            path,
+        )
     };
     let disturbance_bank = discretized(
         disturbance,
@@ -189,23 +196,37 @@ pub fn emit_controllers(
     let f = float_type(float);
     let zero = float_literal(0.0, float);
     let mut count = OperationCount::default();
-    let disturbance_step = emit_bank_step(
+    let state_place = |bank| {
+        let field = state_field(bank);
+        quote!(self.#field)
+    };
+    let measurement_inputs = BankInputs {
+        currents: quote!(measurement.currents),
+        velocities: quote!(measurement.velocities),
+    };
+    let (disturbance_step, disturbance_array) = emit_bank_step(
         &disturbance_bank,
         FilterBank::DisturbanceObserver,
+        &state_place(FilterBank::DisturbanceObserver),
+        &measurement_inputs,
         "disturbance",
         float,
         &mut count,
     );
-    let differentiator_step = emit_bank_step(
+    let (differentiator_step, acceleration_estimate_array) = emit_bank_step(
         &differentiator_bank,
         FilterBank::PseudoDifferentiator,
+        &state_place(FilterBank::PseudoDifferentiator),
+        &measurement_inputs,
         "acceleration_estimate",
         float,
         &mut count,
     );
-    let estimator_step = emit_bank_step(
+    let (estimator_step, external_torque_array) = emit_bank_step(
         &estimator_bank,
         FilterBank::TorqueEstimatorFilter,
+        &state_place(FilterBank::TorqueEstimatorFilter),
+        &measurement_inputs,
         "external_torque",
         float,
         &mut count,
@@ -426,12 +447,15 @@ pub fn emit_controllers(
                 let velocities = &measurement.velocities;
                 #reference_unused
                 #disturbance_step
+                let disturbance = #disturbance_array;
                 #differentiator_step
+                let acceleration_estimate = #acceleration_estimate_array;
                 let interactive = interactive_torque(positions, velocities, &acceleration_estimate);
                 let mass = mass_matrix(positions);
                 let friction = friction_torque(velocities);
                 let model_input = [#(#model_inputs),*];
                 #estimator_step
+                let external_torque = #external_torque_array;
                 let jacobian = tool_jacobian(positions);
                 let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];
                 let damped = Self::ldl_factor(&Self::shifted_gram(&task_jacobian, #damping_squared));

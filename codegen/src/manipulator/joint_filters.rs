@@ -1,5 +1,7 @@
-//! The three per-joint filter banks of the generated [`Controller`](super): the disturbance
-//! observer, the velocity pseudo-differentiator and the torque estimator's filter.
+//! The three per-joint filter banks every generated manipulator observer is made of: the
+//! disturbance observer, the velocity pseudo-differentiator and the torque estimator's filter.
+//! The standalone `DisturbanceObserver` and `TorqueEstimator` ([`super::observers`]) and the
+//! hybrid `Controller` ([`super::control`]) are all emitted from these banks.
 //!
 //! In: the arm (nominal inertia `J_n` and torque constant `K_tn` of every motor), the
 //! bandwidths `g` of the two observers, the sample time `Ts` and the model's discretisation.
@@ -28,6 +30,7 @@
 
 use nalgebra::DMatrix;
 use plantc_dsl::ir::{Discretization, JointObserver, Manipulator};
+use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 
@@ -110,58 +113,79 @@ pub fn discrete_bank(
     discretize(&continuous_bank(arm, observer, bank), sample_time, method)
 }
 
+/// [`discrete_bank`] with a failure reported as a located diagnostic at `path`.
+pub fn located_discrete_bank(
+    arm: &Manipulator,
+    observer: &JointObserver,
+    bank: FilterBank,
+    sample_time: f64,
+    method: Discretization,
+    source_map: &SourceMap,
+    path: &str,
+) -> Result<DiscreteSystem, Vec<Diagnostic>> {
+    discrete_bank(arm, observer, bank, sample_time, method).map_err(|_| {
+        vec![
+            Diagnostic::error(
+                plantc_dsl::codes::NOT_FINITE,
+                "the observer's discrete coefficients are not finite numbers",
+                source_map.locate(path),
+            )
+            .with_help("check the bandwidth and the sample time"),
+        ]
+    })
+}
+
+/// Where a bank's inputs come from: the arrays (of length `DOF`) holding the motor currents
+/// and the joint velocities. The torque estimator's model input is always the local array
+/// `model_input`.
+pub struct BankInputs {
+    /// Motor currents, A.
+    pub currents: TokenStream,
+    /// Joint velocities, rad/s (m/s).
+    pub velocities: TokenStream,
+}
+
 /// Input expressions of `bank`, in the column order of its `B` and `D`.
-fn bank_inputs(bank: FilterBank, n: usize) -> Vec<TokenStream> {
+fn bank_inputs(bank: FilterBank, n: usize, arrays: &BankInputs) -> Vec<TokenStream> {
     let indices = (0..n).map(proc_macro2::Literal::usize_unsuffixed);
-    let velocities = indices.clone().map(|i| quote!(measurement.velocities[#i]));
+    let (currents, velocities) = (&arrays.currents, &arrays.velocities);
+    let velocity_inputs = indices.clone().map(|i| quote!(#velocities[#i]));
     match bank {
         FilterBank::DisturbanceObserver => indices
-            .map(|i| quote!(measurement.currents[#i]))
-            .chain(velocities)
+            .map(|i| quote!(#currents[#i]))
+            .chain(velocity_inputs)
             .collect(),
-        FilterBank::PseudoDifferentiator => velocities.collect(),
+        FilterBank::PseudoDifferentiator => velocity_inputs.collect(),
         FilterBank::TorqueEstimatorFilter => indices
             .map(|i| quote!(model_input[#i]))
-            .chain(velocities)
+            .chain(velocity_inputs)
             .collect(),
     }
 }
 
-/// The state field of `Controller` that holds `bank`'s states.
-pub fn state_field(bank: FilterBank) -> Ident {
-    fixed(match bank {
-        FilterBank::DisturbanceObserver => "disturbance_observer_state",
-        FilterBank::PseudoDifferentiator => "pseudo_differentiator_state",
-        FilterBank::TorqueEstimatorFilter => "torque_estimator_state",
-    })
-}
-
-/// Statements of one step of `bank`, ending with `let #output = [y_0, …, y_{n−1}];`.
-///
-/// The per-joint outputs are bound to `#output_0`, … first; the state field is advanced last.
+/// One step of `bank` whose states live in `state_place` (an array of length `DOF`): the
+/// statements, which bind the per-joint outputs to `#output_0`, … and then advance the state,
+/// and the array expression `[#output_0, …]` of the outputs.
 pub fn emit_bank_step(
     system: &DiscreteSystem,
     bank: FilterBank,
+    state_place: &TokenStream,
+    inputs: &BankInputs,
     output: &str,
     float: Float,
     count: &mut OperationCount,
-) -> TokenStream {
+) -> (TokenStream, TokenStream) {
     let n = system.n_states();
-    let field = state_field(bank);
     let outputs: Vec<Ident> = (0..n).map(|i| fixed(&format!("{output}_{i}"))).collect();
     let step = emit_step(
         system,
-        &quote!(self.#field),
-        &bank_inputs(bank, n),
+        state_place,
+        &bank_inputs(bank, n, inputs),
         &outputs,
         float,
         count,
     );
-    let array = fixed(output);
-    quote! {
-        #step
-        let #array = [#(#outputs),*];
-    }
+    (step, quote!([#(#outputs),*]))
 }
 
 #[cfg(test)]
