@@ -198,7 +198,6 @@ pub fn emit_position_observer(
     chain: &ChainDesign,
     float: Float,
 ) -> (TokenStream, OperationCount) {
-    let scalar = float_type(float);
     let name = ident::fixed("PositionObserver");
     let outputs = position_locals(chain.mass_names.len());
     let inputs = [quote!(motor_position), quote!(reaction_torque)];
@@ -244,13 +243,42 @@ pub fn emit_position_observer(
         chain.discretization_name
     );
     let doc = doc_attributes(doc.trim());
-    let constructors = state_constructors(&name, design.system.n_states(), float);
-    let state_type = state_array_type(design.system.n_states(), float);
+    let tokens = position_observer_type(
+        &name,
+        doc,
+        design.system.n_states(),
+        " (not used by this observer; kept so that both position observers share one signature)",
+        quote!(#step [#(#outputs),*]),
+        float,
+    );
+    (tokens, count)
+}
+
+/// A position observer type: `struct NAME { state }`, its constructors and the common
+/// `step(motor_position, motor_velocity, reaction_torque) -> [_; N_MASSES]` whose body is
+/// `body` (statements ending in the returned array). `velocity_note` is added to the step's
+/// documentation of the velocity argument.
+fn position_observer_type(
+    name: &proc_macro2::Ident,
+    doc: TokenStream,
+    n_states: usize,
+    velocity_note: &str,
+    body: TokenStream,
+    float: Float,
+) -> TokenStream {
+    let scalar = float_type(float);
+    let constructors = state_constructors(name, n_states, float);
+    let state_type = state_array_type(n_states, float);
     let discarded = discard_unused(
         &["motor_position", "motor_velocity", "reaction_torque"],
-        &step,
+        &body,
     );
-    let tokens = quote! {
+    let step_doc = doc_attributes(&format!(
+        "One control period: takes the rotor position in rad, the rotor velocity in rad/s{velocity_note} \
+         and the estimated reaction torque in N·m, and returns the estimated position of every mass \
+         in rad, from the rotor outwards."
+    ));
+    quote! {
         #doc
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
@@ -260,19 +288,14 @@ pub fn emit_position_observer(
         #constructors
 
         impl #name {
-            /// One control period: takes the rotor position in rad, the rotor velocity in rad/s
-            /// (not used by this observer; kept so that both position observers share one signature)
-            /// and the estimated reaction torque in N·m, and returns the estimated position of
-            /// every mass in rad, from the rotor outwards.
+            #step_doc
             #[inline]
             pub fn step(&mut self, motor_position: #scalar, motor_velocity: #scalar, reaction_torque: #scalar) -> [#scalar; N_MASSES] {
                 #discarded
-                #step
-                [#(#outputs),*]
+                #body
             }
         }
-    };
-    (tokens, count)
+    }
 }
 
 /// The model observer: the modal realisation when the design has one and it costs fewer
@@ -304,7 +327,6 @@ fn emit_model_observer_modal(
     chain: &ChainDesign,
     float: Float,
 ) -> (TokenStream, OperationCount) {
-    let scalar = float_type(float);
     let name = ident::fixed("ModelObserver");
     let n_states = modal.n_states();
     let outputs = position_locals(chain.mass_names.len());
@@ -329,33 +351,14 @@ fn emit_model_observer_modal(
         design.method_description, design.error_spectral_radius, condition
     );
     let doc = doc_attributes(&doc);
-    let constructors = state_constructors(&name, n_states, float);
-    let state_type = state_array_type(n_states, float);
-    let discarded = discard_unused(
-        &["motor_position", "motor_velocity", "reaction_torque"],
-        &step,
+    let tokens = position_observer_type(
+        &name,
+        doc,
+        n_states,
+        "",
+        quote!(#step [#(#outputs),*]),
+        float,
     );
-    let tokens = quote! {
-        #doc
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct #name {
-            state: #state_type,
-        }
-
-        #constructors
-
-        impl #name {
-            /// One control period: takes the rotor position in rad, the rotor velocity in rad/s
-            /// and the estimated reaction torque in N·m, and returns the estimated position of
-            /// every mass in rad, from the rotor outwards.
-            #[inline]
-            pub fn step(&mut self, motor_position: #scalar, motor_velocity: #scalar, reaction_torque: #scalar) -> [#scalar; N_MASSES] {
-                #discarded
-                #step
-                [#(#outputs),*]
-            }
-        }
-    };
     (tokens, count)
 }
 
@@ -365,7 +368,6 @@ fn emit_model_observer_current_estimator(
     chain: &ChainDesign,
     float: Float,
 ) -> (TokenStream, OperationCount) {
-    let scalar = float_type(float);
     let name = ident::fixed("ModelObserver");
     let plant: &DiscreteSystem = &design.plant;
     let n_states = plant.n_states();
@@ -435,35 +437,13 @@ fn emit_model_observer_current_estimator(
         design.method_description, design.error_spectral_radius
     );
     let doc = doc_attributes(doc.trim());
-    let constructors = state_constructors(&name, n_states, float);
-    let state_type = state_array_type(n_states, float);
-    let discarded = discard_unused(
-        &["motor_position", "motor_velocity", "reaction_torque"],
-        &quote!(#innovation #(#next)* #(#positions)*),
-    );
-    let tokens = quote! {
-        #doc
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct #name {
-            state: #state_type,
-        }
-
-        #constructors
-
-        impl #name {
-            /// One control period: takes the rotor position in rad, the rotor velocity in rad/s
-            /// and the estimated reaction torque in N·m, and returns the estimated position of
-            /// every mass in rad, from the rotor outwards.
-            #[inline]
-            pub fn step(&mut self, motor_position: #scalar, motor_velocity: #scalar, reaction_torque: #scalar) -> [#scalar; N_MASSES] {
-                #discarded
-                let prior = self.state;
-                let innovation = #innovation;
-                self.state = [#(#next),*];
-                [#(#positions),*]
-            }
-        }
+    let body = quote! {
+        let prior = self.state;
+        let innovation = #innovation;
+        self.state = [#(#next),*];
+        [#(#positions),*]
     };
+    let tokens = position_observer_type(&name, doc, n_states, "", body, float);
     (tokens, count)
 }
 
