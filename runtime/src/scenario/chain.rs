@@ -407,13 +407,15 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
         }
         (_, Some(target)) => {
             let mass = &chain.masses[target].name;
-            let mut series = vec!["reference".to_string(), format!("theta_{mass}_true")];
-            if observers.model.is_some() {
-                series.push(format!("theta_{mass}_model"));
-            }
+            // Noisiest first, truth last, so that a noisy estimate cannot hide the truth.
+            let mut series = vec!["reference".to_string()];
             if observers.position.is_some() {
                 series.push(format!("theta_{mass}_recursive"));
             }
+            if observers.model.is_some() {
+                series.push(format!("theta_{mass}_model"));
+            }
+            series.push(format!("theta_{mass}_true"));
             plots.push(plot(
                 "response.png",
                 &format!("PID step of {mass}: reference vs response"),
@@ -439,8 +441,8 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                 }
                 let mut series = Vec::new();
                 for mass in &chain.masses {
-                    series.push(format!("theta_{}_true", mass.name));
                     series.push(format!("theta_{}_{observer}", mass.name));
+                    series.push(format!("theta_{}_true", mass.name));
                 }
                 plots.push(plot(
                     &format!("positions_{observer}.png"),
