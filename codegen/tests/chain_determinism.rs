@@ -2,34 +2,11 @@
 //! directories. Alone in its own test binary because it changes the process's working
 //! directory.
 
-use std::path::Path;
+use plantc_codegen::{Float, generate};
 
-use plantc_codegen::{EmitOptions, Float, generate};
-use plantc_dsl::ir::Model;
-use plantc_dsl::{Compiled, SourceMap};
+mod chain_common;
 
-fn compile(source: &str) -> (Model, SourceMap) {
-    let Compiled {
-        model,
-        source_map,
-        diagnostics,
-    } = plantc_dsl::compile(source);
-    let model = model.unwrap_or_else(|| panic!("model does not compile: {diagnostics:?}"));
-    (model, source_map)
-}
-
-fn options(path: &str, float: Float, module: bool) -> EmitOptions {
-    EmitOptions {
-        float,
-        module,
-        model_path: path.to_owned(),
-    }
-}
-
-fn three_inertia_source() -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/three-inertia.plant");
-    std::fs::read_to_string(path).expect("three-inertia model")
-}
+use chain_common::{compile, options, three_inertia_source};
 
 #[test]
 fn generation_is_deterministic_and_independent_of_the_working_directory() {

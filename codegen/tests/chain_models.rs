@@ -3,32 +3,12 @@
 
 use std::path::Path;
 
-use plantc_codegen::{EmitOptions, Float, generate, operation_counts};
-use plantc_dsl::ir::{MassId, Model, Plant};
-use plantc_dsl::{Compiled, SourceMap};
+use plantc_codegen::{Float, generate, operation_counts};
+use plantc_dsl::ir::{MassId, Plant};
 
-fn compile(source: &str) -> (Model, SourceMap) {
-    let Compiled {
-        model,
-        source_map,
-        diagnostics,
-    } = plantc_dsl::compile(source);
-    let model = model.unwrap_or_else(|| panic!("model does not compile: {diagnostics:?}"));
-    (model, source_map)
-}
+mod chain_common;
 
-fn options(path: &str, float: Float, module: bool) -> EmitOptions {
-    EmitOptions {
-        float,
-        module,
-        model_path: path.to_owned(),
-    }
-}
-
-fn three_inertia_source() -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/three-inertia.plant");
-    std::fs::read_to_string(path).expect("three-inertia model")
-}
+use chain_common::{compile, options, three_inertia_source};
 
 #[test]
 fn generated_source_of_every_chain_model() {
