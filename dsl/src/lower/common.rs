@@ -488,46 +488,70 @@ impl<'n> Reader<'n> {
 
     /// Reports everything in the block nobody asked for.
     pub fn finish(self, context: &mut Context) {
-        for (property, used) in self.node.properties.iter().zip(&self.used_properties) {
-            if *used {
-                continue;
-            }
-            let mut diagnostic = Diagnostic::error(
-                codes::UNKNOWN_PROPERTY,
-                format!(
-                    "`{}` has no property `{}`",
-                    self.header_text(),
-                    property.name.text
-                ),
-                property.name.span,
-            )
-            .with_label("unknown property");
-            diagnostic = match did_you_mean(&property.name.text, &self.asked_properties) {
-                Some(suggestion) => diagnostic.with_help(format!("did you mean `{suggestion}`?")),
-                None => diagnostic.with_help(listing("properties", &self.asked_properties)),
-            };
-            context.report(diagnostic);
+        let header = self.header_text();
+        let unused_properties = self
+            .node
+            .properties
+            .iter()
+            .zip(&self.used_properties)
+            .filter(|(_, used)| !**used)
+            .map(|(property, _)| (&property.name.text, property.name.span));
+        let unused_blocks = self
+            .node
+            .blocks
+            .iter()
+            .zip(&self.used_blocks)
+            .filter(|(_, used)| !**used)
+            .map(|(block, _)| (&block.kind.text, block.kind.span));
+        for (name, span) in unused_properties {
+            context.report(unknown_item(
+                &header,
+                name,
+                span,
+                Item::Property,
+                &self.asked_properties,
+            ));
         }
-        for (block, used) in self.node.blocks.iter().zip(&self.used_blocks) {
-            if *used {
-                continue;
-            }
-            let mut diagnostic = Diagnostic::error(
-                codes::UNKNOWN_BLOCK,
-                format!(
-                    "`{}` has no block kind `{}`",
-                    self.header_text(),
-                    block.kind.text
-                ),
-                block.kind.span,
-            )
-            .with_label("unknown block");
-            diagnostic = match did_you_mean(&block.kind.text, &self.asked_blocks) {
-                Some(suggestion) => diagnostic.with_help(format!("did you mean `{suggestion}`?")),
-                None => diagnostic.with_help(listing("blocks", &self.asked_blocks)),
-            };
-            context.report(diagnostic);
+        for (name, span) in unused_blocks {
+            context.report(unknown_item(
+                &header,
+                name,
+                span,
+                Item::Block,
+                &self.asked_blocks,
+            ));
         }
+    }
+}
+
+/// What a block holds that nobody asked for.
+#[derive(Clone, Copy)]
+enum Item {
+    Property,
+    Block,
+}
+
+/// The diagnostic of a property or block `name` at `span` that the block `header` does not
+/// have, with a "did you mean" among `asked` or the list of what it does have.
+fn unknown_item(header: &str, name: &str, span: Span, item: Item, asked: &[&str]) -> Diagnostic {
+    let (code, message, label, plural) = match item {
+        Item::Property => (
+            codes::UNKNOWN_PROPERTY,
+            format!("`{header}` has no property `{name}`"),
+            "unknown property",
+            "properties",
+        ),
+        Item::Block => (
+            codes::UNKNOWN_BLOCK,
+            format!("`{header}` has no block kind `{name}`"),
+            "unknown block",
+            "blocks",
+        ),
+    };
+    let diagnostic = Diagnostic::error(code, message, span).with_label(label);
+    match did_you_mean(name, asked) {
+        Some(suggestion) => diagnostic.with_help(format!("did you mean `{suggestion}`?")),
+        None => diagnostic.with_help(listing(plural, asked)),
     }
 }
 
