@@ -371,7 +371,18 @@ pub struct Motor {
     /// Nominal joint-side torque constant `K_tn = N k_t`, N·m/A (defaults to the true one).
     /// Invariant: > 0.
     pub nominal_torque_constant: f64,
+    /// Position encoder counts per joint revolution (per metre of travel for a prismatic
+    /// joint), used by the simulator's realistic sensors; defaults to
+    /// [`DEFAULT_REVOLUTE_ENCODER_COUNTS`] or [`DEFAULT_PRISMATIC_ENCODER_COUNTS`].
+    /// Invariant: > 0.
+    pub encoder_counts: f64,
 }
+
+/// Encoder counts per joint revolution when a revolute joint's motor gives none: 2²⁰, the
+/// class of absolute encoder a direct-drive motor carries.
+pub const DEFAULT_REVOLUTE_ENCODER_COUNTS: f64 = 1_048_576.0;
+/// Encoder counts per metre when a prismatic joint's motor gives none (1 µm per count).
+pub const DEFAULT_PRISMATIC_ENCODER_COUNTS: f64 = 1e6;
 
 /// A rigid link's inertial parameters, expressed in the link frame.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -493,6 +504,9 @@ pub struct ForceController {
     pub kv: f64,
     /// Force gain, (m/s²)/N. Invariant: ≥ 0.
     pub kf: f64,
+    /// Velocity gain on the force axes, 1/s (`0` when the model gives none: the paper's law,
+    /// which leaves a force axis undamped in free space). Invariant: ≥ 0.
+    pub force_damping: f64,
     /// Damping `λ` of the damped least-squares inverse `Jᵀ(J Jᵀ + λ² I)⁻¹` used near
     /// singularities (in the units of the Jacobian's rows). Invariant: > 0.
     pub singularity_damping: f64,

@@ -41,6 +41,7 @@ fn single_joint(discretization: Discretization) -> Model {
                     current_limit: f64::INFINITY,
                     nominal_inertia: inertia,
                     nominal_torque_constant: 0.5,
+                    encoder_counts: plantc_dsl::ir::DEFAULT_REVOLUTE_ENCODER_COUNTS,
                 },
                 friction: Friction::NONE,
             }],

@@ -1,32 +1,28 @@
 //! Closed-loop sensorless force control with the generated `Controller` driving the runtime's
 //! simulated arm against the runtime's wall, under the conditions of the `force-step` and
 //! `force-sine` scenarios (`plantc_runtime::manipulator::scenarios::force`): the same working
-//! configuration, wall (normal along the force axis through the initial tool position,
-//! stiffness `ω_f²/K_f`, damping `2ζω_f/K_f`, `ω_f` a quarter of the estimator bandwidth),
-//! force command (−y for the two-link arm), +x position move, realistic sensors (2²⁰-count
+//! configuration, wall ([`force::wall_for`]: normal along the force axis through the initial
+//! tool position, stiffness `ω_f²/K_f`, damping ratio 0.3, `ω_f` a quarter of the estimator
+//! bandwidth), force command (−y), +x position move, realistic sensors (the models' 2²⁴-count
 //! encoders, backward-difference velocity, 5 mA current noise) and analysis windows.
 //!
-//! Figures (issue 5 targets: correlation ≥ 0.99, RMS error ≤ 3 % of the commanded amplitude):
-//! correlation of the estimated and the true contact force, and the RMS estimation error
-//! after the transient relative to the commanded amplitude (step height 10 N, sine amplitude
-//! 5 N). Each test asserts the issue's target where the run meets it and otherwise the measured
-//! value with a small margin, with the measurement and the reason written at the test. The
-//! same figures from the runtime's own reference controller in the same scenario (same seed,
-//! same sensors) must agree to 1e-6: the generated controller is the same law, so the two
-//! closed loops coincide up to rounding.
+//! Figures (targets: correlation ≥ 0.99, RMS error ≤ 3 % of the commanded amplitude):
+//! correlation of the estimated and the true contact force (from the step, or after the
+//! sine's transient), and the RMS estimation error after the transient relative to the
+//! commanded amplitude (step height 10 N, sine amplitude 5 N). The same figures from the
+//! runtime's own reference controller in the same scenario (same seed, same sensors) must agree
+//! to 1e-6: the generated controller is the same law, so the two closed loops coincide up to
+//! rounding.
 
 mod manipulator_control_driver;
 
-use std::f64::consts::PI;
-
 use manipulator_control_driver::{GeneratedController, compile_model, manipulator, model_text};
-use nalgebra::{DVector, Unit, Vector3};
+use nalgebra::DVector;
 use plantc_codegen::Float;
 use plantc_dsl::ir::TaskAxis;
 use plantc_runtime::manipulator::Arm;
 use plantc_runtime::manipulator::analysis::{correlation, rms_error};
 use plantc_runtime::manipulator::control::task_axes;
-use plantc_runtime::manipulator::environment::Wall;
 use plantc_runtime::manipulator::scenarios::{self, force};
 use plantc_runtime::manipulator::simulation::ArmSimulation;
 use plantc_runtime::scenario::RunOptions;
@@ -42,11 +38,6 @@ struct ForceFigures {
     tracking_rms_relative: f64,
     final_true_force: f64,
     near_singular_samples: usize,
-}
-
-/// `½(1 − cos(π s))` clamped to `[0, 1]`: the scenario's move profile.
-fn smooth_unit_step(fraction: f64) -> f64 {
-    0.5 * (1.0 - (PI * fraction.clamp(0.0, 1.0)).cos())
 }
 
 fn run_generated(
@@ -77,22 +68,17 @@ fn run_generated(
         .expect("force axis is a task row");
     let initial_positions = force::working_configuration(&arm, arm_ir, &axes);
     let (initial_tool_position, initial_rotation) = arm.tool_pose(&initial_positions);
-    let loop_frequency = estimator
+    let lowest_bandwidth = estimator
         .bandwidth
         .iter()
         .copied()
-        .fold(f64::INFINITY, f64::min)
-        / 4.0;
-    let wall = Wall {
-        normal: Unit::new_unchecked(Vector3::from_fn(
-            |row, _| {
-                if row == force_row { 1.0 } else { 0.0 }
-            },
-        )),
-        surface_point: initial_tool_position,
-        stiffness: loop_frequency * loop_frequency / gains.kf,
-        damping: 2.0 * 0.9 * loop_frequency / gains.kf,
-    };
+        .fold(f64::INFINITY, f64::min);
+    let wall = force::wall_for(
+        force_row,
+        &initial_tool_position,
+        lowest_bandwidth,
+        gains.kf,
+    );
     let moving_row = gains
         .position_axes
         .iter()
@@ -111,14 +97,8 @@ fn run_generated(
     let mut controller = GeneratedController::start(&model, &source_map, Float::F64);
     let rotation_rows: [[f64; 3]; 3] =
         std::array::from_fn(|row| std::array::from_fn(|column| initial_rotation[(row, column)]));
-    let window_start = match profile {
-        force::Profile::Step => force::START_TIME + force::TRANSIENT,
-        force::Profile::Sine => force::START_TIME + force::SINE_RAMP + force::TRANSIENT,
-    };
-    let correlation_start = match profile {
-        force::Profile::Step => force::START_TIME,
-        force::Profile::Sine => window_start,
-    };
+    let window_start = force::error_window_start(profile);
+    let correlation_start = force::correlation_window_start(profile);
     let (mut estimates, mut truths) = (Vec::new(), Vec::new());
     let (mut steady_estimates, mut steady_truths, mut steady_commands) =
         (Vec::new(), Vec::new(), Vec::new());
@@ -131,7 +111,7 @@ fn run_generated(
         let mut position_command = initial_tool_position;
         if let (force::Profile::Step, Some(row)) = (profile, moving_row) {
             position_command[row] += force::POSITION_MOVE
-                * smooth_unit_step((time - force::MOVE_START) / force::MOVE_DURATION);
+                * force::smooth_unit_step((time - force::MOVE_START) / force::MOVE_DURATION);
         }
         let force_command = -force::force_magnitude(profile, time);
         let mut force_vector = [0.0; 6];
@@ -256,14 +236,13 @@ fn check(
     assert!((generated.estimate_rms_relative - reference_rms).abs() < 1e-6);
 }
 
-/// Step, realistic sensors. Measured: correlation 0.816, estimate RMS error 2.74 %. The RMS
-/// target (≤ 3 %) is met. The correlation target (≥ 0.99) is not, with this controller and
-/// with the runtime's reference controller alike (identical figures). The correlation window
-/// starts at the step: in its first 50 ms the true force overshoots to about −16.9 N and the
-/// estimate lags it by up to 4.7 N, after which the true force is constant to within
-/// 0.02–0.25 N (standard deviation) while the estimate's noise from the sensors is 0.2–0.6 N
-/// RMS, so the onset and the noise dominate the figure (0.873 with ideal sensors, where the
-/// RMS error is 0.10 %). Bound: the measured value less 0.016.
+/// The targets, asserted by every run below.
+const TARGETS: Bounds = Bounds {
+    correlation: 0.99,
+    estimate_rms_relative: 0.03,
+};
+
+/// Step, realistic sensors. Measured (seed 7): correlation 0.9976, RMS error 0.25 %.
 #[test]
 fn two_link_arm_force_step_with_the_generated_controller() {
     check(
@@ -272,18 +251,12 @@ fn two_link_arm_force_step_with_the_generated_controller() {
         "force-step",
         force::STEP_DEFAULT_DURATION,
         true,
-        &Bounds {
-            correlation: 0.80,
-            estimate_rms_relative: 0.03,
-        },
+        &TARGETS,
     );
 }
 
-/// Sine, realistic sensors. Measured: correlation 0.9961 (target ≥ 0.99 met), estimate RMS
-/// error 6.33 % of the 5 N amplitude (target ≤ 3 % not met; the runtime's reference
-/// controller gives the same figure; with ideal sensors it is 2.84 %, see the next test, so the
-/// excess comes from the velocity quantisation and current noise through the estimator).
-/// Bound: measured 6.33 % rounded up to 7 %.
+/// Sine, realistic sensors. Measured: correlation 0.9994, RMS error 2.47 % of the 5 N
+/// amplitude, of which about 2.2 % is the estimator's lag (`ω/(g√2)` at 1 Hz and 200 rad/s).
 #[test]
 fn two_link_arm_force_sine_with_the_generated_controller() {
     check(
@@ -292,15 +265,11 @@ fn two_link_arm_force_sine_with_the_generated_controller() {
         "force-sine",
         force::SINE_DEFAULT_DURATION,
         true,
-        &Bounds {
-            correlation: 0.99,
-            estimate_rms_relative: 0.07,
-        },
+        &TARGETS,
     );
 }
 
-/// Sine, ideal sensors: both issue targets hold (measured correlation 0.9992, estimate RMS
-/// error 2.84 %).
+/// Sine, ideal sensors. Measured: correlation 0.9994, RMS error 2.40 %.
 #[test]
 fn two_link_arm_force_sine_with_ideal_sensors_meets_the_targets() {
     check(
@@ -309,16 +278,12 @@ fn two_link_arm_force_sine_with_ideal_sensors_meets_the_targets() {
         "force-sine",
         force::SINE_DEFAULT_DURATION,
         false,
-        &Bounds {
-            correlation: 0.99,
-            estimate_rms_relative: 0.03,
-        },
+        &TARGETS,
     );
 }
 
-/// Step on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.790,
-/// estimate RMS error 6.49 % (the runtime's reference controller: identical). Neither target
-/// is met; ideal sensors give 0.864 and 0.016 %. Bounds: measured values with a small margin.
+/// Step on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9977,
+/// RMS error 0.60 %.
 #[test]
 fn three_dof_direct_drive_force_step_with_the_generated_controller() {
     check(
@@ -327,9 +292,20 @@ fn three_dof_direct_drive_force_step_with_the_generated_controller() {
         "force-step",
         force::STEP_DEFAULT_DURATION,
         true,
-        &Bounds {
-            correlation: 0.77,
-            estimate_rms_relative: 0.07,
-        },
+        &TARGETS,
+    );
+}
+
+/// Sine on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9992,
+/// RMS error 2.76 %.
+#[test]
+fn three_dof_direct_drive_force_sine_with_the_generated_controller() {
+    check(
+        "three-dof-direct-drive.plant",
+        force::Profile::Sine,
+        "force-sine",
+        force::SINE_DEFAULT_DURATION,
+        true,
+        &TARGETS,
     );
 }

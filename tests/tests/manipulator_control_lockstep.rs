@@ -297,16 +297,25 @@ fn three_dof_direct_drive_agrees_with_the_reference_controller() {
 }
 
 #[test]
-fn tustin_two_link_arm_with_a_rotational_position_axis_agrees() {
+fn tustin_two_link_arm_without_force_damping_with_a_rotational_position_axis_agrees() {
     let source = model_text("two-link-arm.plant")
         .replace(
             "sample_time = 1 ms;",
             "sample_time = 1 ms;\n    discretization = tustin;",
         )
         .replace("force_axes = [y];", "force_axes = [x];")
-        .replace("position_axes = [x];", "position_axes = [rz];");
+        .replace("position_axes = [x];", "position_axes = [rz];")
+        .replace("force_damping = 80 1/s;", "");
     assert!(source.contains("tustin") && source.contains("[rz]"));
-    let report = check("two-link-arm (tustin, force x, position rz)", &source, 3);
+    assert!(
+        !source.contains("force_damping ="),
+        "the paper's law, K_vf = 0"
+    );
+    let report = check(
+        "two-link-arm (tustin, force x, position rz, no force damping)",
+        &source,
+        3,
+    );
     assert!(
         report.near_singular_samples > 0,
         "the singular pose was not flagged"

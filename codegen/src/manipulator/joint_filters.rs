@@ -1,7 +1,8 @@
-//! The three per-joint filter banks every generated manipulator observer is made of: the
-//! disturbance observer, the velocity pseudo-differentiator and the torque estimator's filter.
-//! The standalone `DisturbanceObserver` and `TorqueEstimator` ([`super::observers`]) and the
-//! hybrid `Controller` ([`super::control`]) are all emitted from these banks.
+//! The per-joint pieces every generated manipulator observer is made of: the disturbance
+//! observer bank, the torque estimator's low-pass bank and its input signals (the acceleration
+//! over the last periods and the mean current). The standalone `DisturbanceObserver` and
+//! `TorqueEstimator` ([`super::observers`]) and the hybrid `Controller` ([`super::control`])
+//! are all emitted from these.
 //!
 //! In: the arm (nominal inertia `J_n` and torque constant `K_tn` of every motor), the
 //! bandwidths `g` of the two observers, the sample time `Ts` and the model's discretisation.
@@ -15,18 +16,21 @@
 //! definitions as every other generated filter:
 //!
 //! ```text
-//! disturbance observer   u = [I; q̇]:    ẋ_i = −g_i x_i + g_i K_tn,i I_i + g_i² J_n,i q̇_i
-//!                                       τ̂_dis,i = x_i − g_i J_n,i q̇_i
-//! pseudo-differentiator  u = [q̇]:       ẋ_i = −g_i x_i + g_i q̇_i,   q̈̂_i = −g_i x_i + g_i q̇_i
-//! torque estimator       u = [v; q̇]:    ẋ_i = −g_i x_i + g_i v_i + g_i² J_n,i q̇_i
-//!                                       τ̂_ext,i = x_i − g_i J_n,i q̇_i
+//! disturbance observer   u = [I; q̇]:  ẋ_i = −g_i x_i + g_i K_tn,i I_i + g_i² J_n,i q̇_i
+//!                                     τ̂_dis,i = x_i − g_i J_n,i q̇_i
+//! estimator low-pass     u = [v]:     ẋ_i = −g_i x_i + g_i v_i,   τ̂_ext,i = x_i
 //! ```
 //!
 //! The disturbance observer is `LPF_g(K_tn I + g J_n q̇) − g J_n q̇ = LPF_g(K_tn I − J_n q̈)`
-//! without differentiating the velocity (MATH.md §1); the pseudo-differentiator is
-//! `s g/(s + g)`; the torque estimator filters the model input `v` (see the parent module) the
-//! same way. Invariant: every `g > 0` (IR), so every pole `−g` is stable and the discrete
-//! systems exist; a non-finite coefficient (absurd `g Ts`) is still reported, as an error.
+//! without differentiating the velocity (MATH.md §1). The estimator low-pass filters the model
+//! input `v[k]`, which describes the periods that end at sample `k` (its acceleration is
+//! `q̈̃[k] = (q̇[k] − q̇[k−1])/Ts`, its current the mean `(I[k] + I[k−1])/2` of the last two
+//! measured currents, each the current held over the period before it): with ZOH the bank is
+//! the step-invariant `g/(s + g)` with `v[k]` held over the period ending at `k`, so its output
+//! is the state after the update, `C' = C Φ`, `D' = C Γ + D`, and `τ̂_ext[k] = e^{−gTs} τ̂_ext[k−1]
+//! + (1 − e^{−gTs}) v[k]`; Tustin's bilinear form already has no delay. Invariant: every
+//! `g > 0` (IR), so every pole `−g` is stable and the discrete systems exist; a non-finite
+//! coefficient (absurd `g Ts`) is still reported, as an error.
 
 use nalgebra::DMatrix;
 use plantc_dsl::ir::{Discretization, JointObserver, Manipulator};
@@ -40,15 +44,13 @@ use crate::emit::OperationCount;
 use crate::emit::ident::fixed;
 use crate::emit::linear::emit_step;
 
-/// Which of the three filter banks.
+/// Which of the two filter banks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FilterBank {
     /// `τ̂_dis` from the motor currents and joint velocities.
     DisturbanceObserver,
-    /// `q̈̂ = s g/(s + g) q̇`, with the torque estimator's bandwidths.
-    PseudoDifferentiator,
-    /// `τ̂_ext` from the model input `v` and the joint velocities.
-    TorqueEstimatorFilter,
+    /// `τ̂_ext` from the torque estimator's model input `v`, with its bandwidths.
+    EstimatorLowPass,
 }
 
 /// Bandwidth of joint `joint_index`, falling back to the first one listed (the IR guarantees
@@ -70,8 +72,8 @@ pub fn continuous_bank(
 ) -> ContinuousSystem {
     let n = arm.joints.len();
     let inputs = match bank {
-        FilterBank::PseudoDifferentiator => n,
-        FilterBank::DisturbanceObserver | FilterBank::TorqueEstimatorFilter => 2 * n,
+        FilterBank::EstimatorLowPass => n,
+        FilterBank::DisturbanceObserver => 2 * n,
     };
     let mut a = DMatrix::zeros(n, n);
     let mut b = DMatrix::zeros(n, inputs);
@@ -79,22 +81,14 @@ pub fn continuous_bank(
     let mut d = DMatrix::zeros(n, inputs);
     for (index, joint) in arm.joints.iter().enumerate() {
         let g = bandwidth(observer, index);
-        let nominal_inertia = joint.motor.nominal_inertia;
         a[(index, index)] = -g;
+        c[(index, index)] = 1.0;
         match bank {
-            FilterBank::PseudoDifferentiator => {
-                b[(index, index)] = g;
-                c[(index, index)] = -g;
-                d[(index, index)] = g;
-            }
-            FilterBank::DisturbanceObserver | FilterBank::TorqueEstimatorFilter => {
-                let first_input_gain = match bank {
-                    FilterBank::DisturbanceObserver => g * joint.motor.nominal_torque_constant,
-                    _ => g,
-                };
-                b[(index, index)] = first_input_gain;
+            FilterBank::EstimatorLowPass => b[(index, index)] = g,
+            FilterBank::DisturbanceObserver => {
+                let nominal_inertia = joint.motor.nominal_inertia;
+                b[(index, index)] = g * joint.motor.nominal_torque_constant;
                 b[(index, n + index)] = g * g * nominal_inertia;
-                c[(index, index)] = 1.0;
                 d[(index, n + index)] = -g * nominal_inertia;
             }
         }
@@ -110,7 +104,16 @@ pub fn discrete_bank(
     sample_time: f64,
     method: Discretization,
 ) -> Result<DiscreteSystem, DiscretizeError> {
-    discretize(&continuous_bank(arm, observer, bank), sample_time, method)
+    let system = discretize(&continuous_bank(arm, observer, bank), sample_time, method)?;
+    Ok(match (bank, method) {
+        // The output after the update (module docs).
+        (FilterBank::EstimatorLowPass, Discretization::Zoh) => DiscreteSystem {
+            c: &system.c * &system.phi,
+            d: &system.c * &system.gamma + &system.d,
+            ..system
+        },
+        _ => system,
+    })
 }
 
 /// [`discrete_bank`] with a failure reported as a located diagnostic at `path`.
@@ -136,7 +139,7 @@ pub fn located_discrete_bank(
 }
 
 /// Where a bank's inputs come from: the arrays (of length `DOF`) holding the motor currents
-/// and the joint velocities. The torque estimator's model input is always the local array
+/// and the joint velocities. The estimator low-pass's input is always the local array
 /// `model_input`.
 pub struct BankInputs {
     /// Motor currents, A.
@@ -149,17 +152,73 @@ pub struct BankInputs {
 fn bank_inputs(bank: FilterBank, n: usize, arrays: &BankInputs) -> Vec<TokenStream> {
     let indices = (0..n).map(proc_macro2::Literal::usize_unsuffixed);
     let (currents, velocities) = (&arrays.currents, &arrays.velocities);
-    let velocity_inputs = indices.clone().map(|i| quote!(#velocities[#i]));
     match bank {
-        FilterBank::DisturbanceObserver => indices
-            .map(|i| quote!(#currents[#i]))
-            .chain(velocity_inputs)
-            .collect(),
-        FilterBank::PseudoDifferentiator => velocity_inputs.collect(),
-        FilterBank::TorqueEstimatorFilter => indices
-            .map(|i| quote!(model_input[#i]))
-            .chain(velocity_inputs)
-            .collect(),
+        FilterBank::DisturbanceObserver => {
+            let velocity_inputs = indices.clone().map(|i| quote!(#velocities[#i]));
+            indices
+                .map(|i| quote!(#currents[#i]))
+                .chain(velocity_inputs)
+                .collect()
+        }
+        FilterBank::EstimatorLowPass => indices.map(|i| quote!(model_input[#i])).collect(),
+    }
+}
+
+/// Where the torque estimator's input signals come from: arrays of length `DOF`.
+pub struct EstimatorSignals {
+    /// Joint velocities `q̇[k]`.
+    pub velocities: TokenStream,
+    /// Motor currents `I[k]`.
+    pub currents: TokenStream,
+    /// `q̇[k−1]` (a state).
+    pub previous_velocities: TokenStream,
+    /// `I[k−1]` (a state).
+    pub previous_currents: TokenStream,
+}
+
+/// The array expression `[q̈̃_0, …]`, `q̈̃_i = (q̇_i[k] − q̇_i[k−1])/Ts` (module docs).
+pub fn emit_acceleration(
+    n_joints: usize,
+    sample_time: f64,
+    signals: &EstimatorSignals,
+    float: Float,
+) -> TokenStream {
+    let (velocities, previous) = (&signals.velocities, &signals.previous_velocities);
+    let rate = crate::emit::float_literal(1.0 / sample_time, float);
+    let elements = (0..n_joints)
+        .map(proc_macro2::Literal::usize_unsuffixed)
+        .map(|i| quote!((#velocities[#i] - #previous[#i]) * #rate));
+    quote!([#(#elements),*])
+}
+
+/// `K_tn (I[k] + I[k−1])/2` of joint `index`: the motor torque over the periods `q̈̃` spans.
+pub fn emit_mean_motor_torque(
+    arm: &Manipulator,
+    index: usize,
+    signals: &EstimatorSignals,
+    float: Float,
+) -> TokenStream {
+    let (currents, previous) = (&signals.currents, &signals.previous_currents);
+    let i = proc_macro2::Literal::usize_unsuffixed(index);
+    let half_constant = 0.5 * arm.joints[index].motor.nominal_torque_constant;
+    super::acceleration::scaled(
+        half_constant,
+        quote!((#currents[#i] + #previous[#i])),
+        float,
+    )
+}
+
+/// The statements that store `q̇[k]` and `I[k]` for the next sample.
+pub fn emit_signal_update(signals: &EstimatorSignals) -> TokenStream {
+    let EstimatorSignals {
+        velocities,
+        currents,
+        previous_velocities,
+        previous_currents,
+    } = signals;
+    quote! {
+        #previous_velocities = *#velocities;
+        #previous_currents = *#currents;
     }
 }
 
@@ -277,21 +336,32 @@ mod tests {
                 assert_eq!(system.gamma[(i, other)], 0.0);
                 assert_eq!(system.gamma[(i, 2 + other)], 0.0);
             }
-            let differentiator = discrete_bank(
-                arm,
-                &observer,
-                FilterBank::PseudoDifferentiator,
-                1e-3,
-                method,
-            )
-            .expect("discretises");
+            let low_pass =
+                discrete_bank(arm, &observer, FilterBank::EstimatorLowPass, 1e-3, method)
+                    .expect("discretises");
             for i in 0..2 {
                 let g = observer.bandwidth[i];
-                let (phi, gamma, c, d) = scalar_block(g, &[g], -g, &[g], 1e-3, method);
-                assert!(close(differentiator.phi[(i, i)], phi));
-                assert!(close(differentiator.gamma[(i, i)], gamma[0]));
-                assert!(close(differentiator.c[(i, i)], c));
-                assert!(close(differentiator.d[(i, i)], d[0]));
+                let (phi, gamma, c, d) = match method {
+                    // Output after the update: y[k] = Φ x[k] + Γ v[k].
+                    Discretization::Zoh => {
+                        let (phi, gamma, _, _) = scalar_block(g, &[g], 1.0, &[0.0], 1e-3, method);
+                        (phi, gamma[0], phi, gamma[0])
+                    }
+                    Discretization::Tustin => {
+                        let (phi, gamma, c, d) = scalar_block(g, &[g], 1.0, &[0.0], 1e-3, method);
+                        (phi, gamma[0], c, d[0])
+                    }
+                };
+                assert!(close(low_pass.phi[(i, i)], phi));
+                assert!(close(low_pass.gamma[(i, i)], gamma));
+                assert!(close(low_pass.c[(i, i)], c));
+                assert!(close(low_pass.d[(i, i)], d));
+                // Unit DC gain and no delay: the response to a unit step at k = 0 is 1 − Φ^{k+1}
+                // (ZOH) and starts at once.
+                let dc_gain = low_pass.d[(i, i)]
+                    + low_pass.c[(i, i)] * low_pass.gamma[(i, i)] / (1.0 - low_pass.phi[(i, i)]);
+                assert!(close(dc_gain, 1.0), "{method:?} DC gain {dc_gain}");
+                assert!(low_pass.d[(i, i)] > 0.0);
             }
         }
     }

@@ -8,25 +8,31 @@
 //!
 //! ```text
 //! disturbance observer:  u = [K_tn I, q̇],  ẋ = −g x + g K_tn I + g² J_n q̇,  τ̂_dis = x − g J_n q̇
-//! torque estimator:      q̈̂ = s g/(s + g) q̇      (ẋ_a = −g x_a + g q̇,  q̈̂ = −g x_a + g q̇)
-//!                        v = K_tn I − τ̂_int − (M_ii − J_n) q̈̂ − f(q̇)
-//!                        ẋ = −g x + g v + g² J_n q̇,  τ̂_ext = x − g J_n q̇
+//! torque estimator:      q̈̃[k] = (q̇[k] − q̇[k−1])/Ts
+//!                        v[k] = K_tn (I[k] + I[k−1])/2 − τ̂_int − M_ii q̈̃ − f(q̇)
+//!                        τ̂_ext = Q v,  Q the low-pass g/(s + g) without delay
+//!                        (ZOH: τ̂_ext[k] = e^{−gTs} τ̂_ext[k−1] + (1 − e^{−gTs}) v[k])
 //! ```
 //!
-//! Since `τ̂_int,i + M_ii q̈̂_i` is the inverse dynamics `(M q̈̂ + C q̇ + g)_i`, the model term
-//! is emitted as `inverse_dynamics(q, q̇, q̈̂)_i − J_n q̈̂_i`: one Newton–Euler pass instead of
-//! the interactive torque plus a mass matrix.
+//! Every acceleration-dependent term goes through the same filter, and the currents are those
+//! that drove the acceleration `q̈̃` (the runtime module explains both). Since
+//! `τ̂_int,i + M_ii q̈̃_i` is the inverse dynamics `(M q̈̃ + C q̇ + g)_i`, the model term is
+//! emitted as `inverse_dynamics(q, q̇, q̈̃)_i`: one Newton–Euler pass instead of the interactive
+//! torque plus a mass matrix.
 //!
-//! The filters are the banks of [`super::joint_filters`], discretised by
-//! [`crate::discretize`] like every other generated block; the hybrid `Controller` is emitted
-//! from the same banks.
+//! The filters and the estimator's input signals are those of [`super::joint_filters`],
+//! discretised by [`crate::discretize`] like every other generated block; the hybrid
+//! `Controller` is emitted from the same pieces.
 
 use plantc_dsl::ir::{JointObserver, Manipulator, Model};
 use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::joint_filters::{BankInputs, FilterBank, emit_bank_step, located_discrete_bank};
+use super::joint_filters::{
+    BankInputs, EstimatorSignals, FilterBank, emit_acceleration, emit_bank_step,
+    emit_mean_motor_torque, emit_signal_update, located_discrete_bank,
+};
 use crate::Float;
 use crate::emit::{OperationCount, float_type};
 
@@ -148,50 +154,36 @@ fn torque_estimator(
 ) -> Result<TokenStream, Vec<Diagnostic>> {
     let float_type = float_type(float);
     let mut count = OperationCount::default();
-    let differentiator = bank(
-        model,
-        arm,
-        observer,
-        FilterBank::PseudoDifferentiator,
-        source_map,
-        "reaction_torque",
-    )?;
     let filter = bank(
         model,
         arm,
         observer,
-        FilterBank::TorqueEstimatorFilter,
+        FilterBank::EstimatorLowPass,
         source_map,
         "reaction_torque",
     )?;
-    let (differentiator_step, accelerations) = emit_bank_step(
-        &differentiator,
-        FilterBank::PseudoDifferentiator,
-        &quote!(self.differentiator_state),
-        &parameter_inputs(),
-        "acceleration",
-        float,
-        &mut count,
-    );
     let (filter_step, external_torques) = emit_bank_step(
         &filter,
-        FilterBank::TorqueEstimatorFilter,
+        FilterBank::EstimatorLowPass,
         &quote!(self.filter_state),
         &parameter_inputs(),
         "external_torque",
         float,
         &mut count,
     );
-    let model_inputs = arm.joints.iter().enumerate().map(|(index, joint)| {
+    let signals = EstimatorSignals {
+        velocities: quote!(velocities),
+        currents: quote!(currents),
+        previous_velocities: quote!(self.previous_velocities),
+        previous_currents: quote!(self.previous_currents),
+    };
+    let accelerations = emit_acceleration(arm.joints.len(), model.sample_time, &signals, float);
+    let model_inputs = (0..arm.joints.len()).map(|index| {
         let i = proc_macro2::Literal::usize_unsuffixed(index);
-        let torque = super::acceleration::scaled(
-            joint.motor.nominal_torque_constant,
-            quote!(currents[#i]),
-            float,
-        );
-        let nominal_inertia = crate::emit::float_literal(joint.motor.nominal_inertia, float);
-        quote!(#torque - (model[#i] - #nominal_inertia * acceleration[#i]) - friction[#i])
+        let torque = emit_mean_motor_torque(arm, index, &signals, float);
+        quote!(#torque - model[#i] - friction[#i])
     });
+    let signal_update = emit_signal_update(&signals);
     let zero = crate::emit::float_literal(0.0, float);
     Ok(quote! {
         /// One sample of the torque estimator.
@@ -199,17 +191,19 @@ fn torque_estimator(
         pub struct TorqueEstimate {
             /// External (reaction) torque estimate `τ̂_ext`, N·m (N).
             pub external_torque: [#float_type; DOF],
-            /// Acceleration estimate `q̈̂`, rad/s² (m/s²).
+            /// Acceleration over the last periods `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, rad/s² (m/s²).
             pub acceleration: [#float_type; DOF],
         }
 
-        /// Per-joint torque estimators (reaction-torque observers, MATH.md §3): the interactive
-        /// torque, the self-inertia variation `(M_ii − J_n) q̈̂` and the friction are subtracted
-        /// inside the filter, with `q̈̂` the pseudo-derivative `s g/(s + g)` of the velocity.
-        /// State zero after `new` and `reset`.
+        /// Per-joint torque estimators (reaction-torque observers, MATH.md §3): the motor
+        /// torque less the inverse dynamics `M q̈̃ + C q̇ + g` (the interactive torque and the
+        /// self-inertia term) and the friction, all through one low-pass `g/(s + g)` per joint;
+        /// `q̈̃` is the velocity difference over the last period and the current the mean of the
+        /// last two measured, which drove it. State zero after `new` and `reset`.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct TorqueEstimator {
-            differentiator_state: [#float_type; DOF],
+            previous_velocities: [#float_type; DOF],
+            previous_currents: [#float_type; DOF],
             filter_state: [#float_type; DOF],
         }
 
@@ -222,7 +216,11 @@ fn torque_estimator(
         impl TorqueEstimator {
             /// All states zero.
             pub const fn new() -> Self {
-                TorqueEstimator { differentiator_state: [#zero; DOF], filter_state: [#zero; DOF] }
+                TorqueEstimator {
+                    previous_velocities: [#zero; DOF],
+                    previous_currents: [#zero; DOF],
+                    filter_state: [#zero; DOF],
+                }
             }
 
             /// Zeroes every state.
@@ -231,20 +229,21 @@ fn torque_estimator(
             }
 
             /// The estimate at sample `k` from the joint positions (rad, m), velocities (rad/s,
-            /// m/s) and motor currents (A); then advances to `k + 1`.
+            /// m/s) and motor currents (A, each the current held over the period before the
+            /// sample); then advances to `k + 1`.
             pub fn step(
                 &mut self,
                 positions: &[#float_type; DOF],
                 velocities: &[#float_type; DOF],
                 currents: &[#float_type; DOF],
             ) -> TorqueEstimate {
-                #differentiator_step
                 let acceleration = #accelerations;
-                // τ̂_int + M_ii q̈̂ is the inverse dynamics at q̈̂.
+                // τ̂_int + M_ii q̈̃ is the inverse dynamics at q̈̃.
                 let model = inverse_dynamics(positions, velocities, &acceleration);
                 let friction = friction_torque(velocities);
                 let model_input = [#(#model_inputs),*];
                 #filter_step
+                #signal_update
                 TorqueEstimate { external_torque: #external_torques, acceleration }
             }
         }

@@ -49,6 +49,7 @@ fn motor(rotor_inertia: f64, gear_ratio: f64) -> Motor {
         current_limit: 10.0,
         nominal_inertia: 0.2,
         nominal_torque_constant: 0.5 * gear_ratio,
+        encoder_counts: plantc_dsl::ir::DEFAULT_REVOLUTE_ENCODER_COUNTS,
     }
 }
 

@@ -161,7 +161,7 @@ pub(super) fn lower_joint(
         .single_block("limits", context)
         .map(|limits| lower_limits(limits, &format!("{path}.limits"), &units, context));
     let motor = match reader.single_block("motor", context) {
-        Some(motor) => lower_motor(motor, &format!("{path}.motor"), &units, context),
+        Some(motor) => lower_motor(motor, &format!("{path}.motor"), kind, context),
         None => {
             reader.missing_block(
                 "motor",
@@ -175,6 +175,7 @@ pub(super) fn lower_joint(
                 current_limit: f64::INFINITY,
                 nominal_inertia: 1.0,
                 nominal_torque_constant: 1.0,
+                encoder_counts: default_encoder_counts(kind),
             }
         }
     };
@@ -350,7 +351,16 @@ fn lower_limits(
     }
 }
 
-fn lower_motor(node: &Node, path: &str, units: &JointUnits, context: &mut Context) -> ir::Motor {
+/// Encoder counts per joint revolution (per metre) when the motor gives none.
+fn default_encoder_counts(kind: ir::JointKind) -> f64 {
+    match kind {
+        ir::JointKind::Revolute => ir::DEFAULT_REVOLUTE_ENCODER_COUNTS,
+        ir::JointKind::Prismatic => ir::DEFAULT_PRISMATIC_ENCODER_COUNTS,
+    }
+}
+
+fn lower_motor(node: &Node, path: &str, kind: ir::JointKind, context: &mut Context) -> ir::Motor {
+    let units = &joint_units(kind);
     let mut reader = Reader::new(node, path, context);
     let rotor_inertia = reader.scalar_or(
         "rotor_inertia",
@@ -402,6 +412,13 @@ fn lower_motor(node: &Node, path: &str, units: &JointUnits, context: &mut Contex
         gear_ratio * torque_constant,
         context,
     );
+    let encoder_counts = reader.scalar_or(
+        "encoder_counts",
+        expect::NUMBER,
+        Range::Positive,
+        default_encoder_counts(kind),
+        context,
+    );
     reader.finish(context);
     ir::Motor {
         rotor_inertia,
@@ -410,6 +427,7 @@ fn lower_motor(node: &Node, path: &str, units: &JointUnits, context: &mut Contex
         current_limit,
         nominal_inertia,
         nominal_torque_constant,
+        encoder_counts,
     }
 }
 

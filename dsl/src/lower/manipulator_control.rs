@@ -312,6 +312,13 @@ pub(super) fn lower_controllers(
         );
         let kv = reader.required_scalar("kv", expect::PER_SECOND, Range::NonNegative, context);
         let kf = reader.required_scalar("kf", expect::FORCE_GAIN, Range::NonNegative, context);
+        let force_damping = reader.scalar_or(
+            "force_damping",
+            expect::PER_SECOND,
+            Range::NonNegative,
+            0.0,
+            context,
+        );
         let singularity_damping = reader.scalar_or(
             "singularity_damping",
             expect::NUMBER,
@@ -326,6 +333,7 @@ pub(super) fn lower_controllers(
             kp,
             kv,
             kf,
+            force_damping,
             singularity_damping,
         }
     });

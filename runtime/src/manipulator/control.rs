@@ -26,9 +26,14 @@
 //! F̂     = J#ᵀ τ̂_ext = (J_t J_tᵀ + λ² 1)⁻¹ J_t τ̂_ext     force the tool exerts on the environment
 //! near_singular = σ_min(J_t) ≤ λ      (i.e. J_t J_tᵀ − λ² 1 is not positive definite)
 //! e     = x_cmd − x (translation rows),  ½ Σ_c r_c × r_cmd,c (rotation rows, r_c columns of R)
-//! ẍ_ref = S_p (K_p e − K_v J_t q̇) + S_f K_f (F_cmd − F̂)
+//! ẍ_ref = S_p (K_p e − K_v J_t q̇) + S_f (K_f (F_cmd − F̂) − K_vf J_t q̇)
 //! q̈_ref = J# (ẍ_ref − (J̇ q̇)_t)
 //! ```
+//!
+//! `K_vf` is the model's `force_damping` (0 gives the paper's law, MATH.md §3). Without it a
+//! force axis is a double integrator driven by the force error: in free space, or whenever the
+//! estimate matches the command, any velocity along it persists, so the tool drifts off a
+//! surface before a force step and then hits it.
 //!
 //! then the per-joint final stage above with that `q̈_ref`. `S_p`, `S_f` select the position
 //! and force rows. A redundant arm (`n > m`) gets no null-space control: its self-motion is
@@ -345,6 +350,7 @@ impl HybridForceController {
             let jacobian_row = axis.jacobian_row();
             let command = if self.gains.force_axes.contains(&axis) {
                 self.gains.kf * (reference.force[jacobian_row] - force_estimate[row])
+                    - self.gains.force_damping * task_velocity[row]
             } else {
                 let error = if jacobian_row < 3 {
                     reference.position[jacobian_row] - tool_position[jacobian_row]

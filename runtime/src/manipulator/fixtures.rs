@@ -34,6 +34,10 @@ fn transform(translation: [f64; 3], rpy: [f64; 3]) -> Transform {
     }
 }
 
+/// Encoder counts per revolution of the direct-drive motors of both fixtures (2²⁴, as in
+/// `models/two-link-arm.plant`).
+const DIRECT_DRIVE_ENCODER_COUNTS: f64 = 16_777_216.0;
+
 fn motor(rotor_inertia: f64, torque_constant: f64, gear_ratio: f64, nominal_inertia: f64) -> Motor {
     Motor {
         rotor_inertia,
@@ -42,6 +46,7 @@ fn motor(rotor_inertia: f64, torque_constant: f64, gear_ratio: f64, nominal_iner
         current_limit: 15.0,
         nominal_inertia,
         nominal_torque_constant: gear_ratio * torque_constant,
+        encoder_counts: DIRECT_DRIVE_ENCODER_COUNTS,
     }
 }
 
@@ -159,6 +164,7 @@ pub fn two_link_arm() -> Model {
                 kp: 400.0,
                 kv: 40.0,
                 kf: 2.0,
+                force_damping: 80.0,
                 singularity_damping: 0.01,
             }),
         },
@@ -256,6 +262,7 @@ pub fn spatial_three_joint_arm() -> Model {
                 kp: 400.0,
                 kv: 40.0,
                 kf: 0.1,
+                force_damping: 80.0,
                 singularity_damping: 0.01,
             }),
         },

@@ -3,8 +3,9 @@
 //!
 //! In: per sample `k`, the measured joint positions `q[k]`, velocities `q̇[k]` and motor
 //! currents `I[k]`. Out: the disturbance estimate `τ̂_dis[k]` and the external-torque estimate
-//! `τ̂_ext[k]`, one per joint. Each block is a [`FirstOrderBlock`] discretised by the model's
-//! method (ZOH or Tustin), state zero after `new`/`reset`.
+//! `τ̂_ext[k]`, one per joint. The DOB is a [`FirstOrderBlock`] discretised by the model's
+//! method (ZOH or Tustin), the torque estimator a difference equation defined below; every
+//! state is zero after `new`/`reset`.
 //!
 //! Per joint `i`, with the nominal values `J_n = motor.nominal_inertia`,
 //! `K_tn = motor.nominal_torque_constant` and the bandwidth `g` of that observer:
@@ -22,20 +23,28 @@
 //!
 //! Bandwidth `g = observers.reaction_torque.bandwidth[i]`. At sample `k`:
 //!
-//! 1. Acceleration estimate, the pseudo-derivative `s g/(s + g)` of the measured velocity,
-//!    one block per joint: `ẋ_a = −g x_a + g q̇`, `q̈̂ = −g x_a + g q̇`
-//!    (ZOH: `q̈̂[k] = g (q̇[k] − x_a[k])`, `x_a[k+1] = e^{−gTs} x_a[k] + (1 − e^{−gTs}) q̇[k]`).
-//! 2. Interactive torque with the model: `τ̂_int = interactive_torque(q[k], q̇[k], q̈̂[k])`
-//!    (all joints' `q̈̂`).
-//! 3. Model input `v_i = K_tn I_i − τ̂_int,i − (M_ii(q[k]) − J_n) q̈̂_i − f_i(q̇_i[k])`.
-//! 4. Filter: `u = v + g J_n q̇`, `ẋ = −g x + g u`, `τ̂_ext = x − g J_n q̇`.
+//! 1. Acceleration over the last periods, `q̈̃[k] = (q̇[k] − q̇[k−1])/Ts` (`q̇[−1] = 0`).
+//! 2. Mean current of the same periods, `Ī[k] = (I[k] + I[k−1])/2` (`I[−1] = 0`).
+//! 3. Model input `v_i = K_tn Ī_i − τ̂_int,i − M_ii(q[k]) q̈̃_i − f_i(q̇_i[k])` with the interactive
+//!    torque `τ̂_int = interactive_torque(q[k], q̇[k], q̈̃[k])`.
+//! 4. Low-pass `Q` with unit DC gain and no delay, `τ̂_ext[k] = Φ τ̂_ext[k−1] + b₀ v[k] + b₁ v[k−1]`:
+//!    ZOH `Φ = e^{−gTs}`, `b₀ = 1 − Φ`, `b₁ = 0` (the step-invariant `g/(s + g)` applied to
+//!    `v[k]` as the value over the period that ends at `k`); Tustin
+//!    `Φ = (2 − gTs)/(2 + gTs)`, `b₀ = b₁ = gTs/(2 + gTs)`.
 //!
-//! In continuous time
-//! `τ̂_ext = LPF_g(K_tn I + g J_n q̇ − τ̂_int − (M_ii − J_n) q̈̂ − f(q̇)) − g J_n q̇`, MATH.md §3.
-//! With `τ_ext` the load the environment puts on the joint (`M q̈ + C q̇ + g + τ_f + τ_ext =
-//! K_t I`), `τ̂_ext → τ_ext` when the model is exact: for a wrench `F_env` that the
-//! environment exerts on the tool, `τ_ext = −Jᵀ F_env = Jᵀ F_robot` where `F_robot` is the
-//! force the robot exerts on the environment.
+//! So `τ̂_ext = Q(K_tn I − M q̈ − C q̇ − g − f)` with every term through the same filter: the
+//! paper's form (MATH.md §3) with the pseudo-derivative `s g/(s + g)` as the acceleration puts
+//! `J_n q̈` through one lag and `(M − J_n) q̈` through two, and filters the measured current
+//! (which flowed over the previous period) as if it were held over the next one; each of these
+//! shows up as a spurious estimate whenever the commanded acceleration jumps (with the 200 rad/s
+//! estimator of `two-link-arm`, about +8 N on the tool at the start of a 10 N force step, the
+//! wrong sign). Alignment: with velocities from backward-differenced encoder positions (what
+//! the realistic sensors and most drives deliver), `q̈̃[k]` is the second difference of the
+//! position, the mean acceleration over the periods `[k−2, k−1]` and `[k−1, k]`, and `Ī[k]` is
+//! the mean of the currents that drove them. With `τ_ext` the load the environment puts on the
+//! joint (`M q̈ + C q̇ + g + τ_f + τ_ext = K_t I`), `τ̂_ext → τ_ext` when the model is exact: for
+//! a wrench `F_env` that the environment exerts on the tool, `τ_ext = −Jᵀ F_env = Jᵀ F_robot`
+//! where `F_robot` is the force the robot exerts on the environment.
 
 use nalgebra::DVector;
 use plantc_dsl::ir::{Discretization, JointObserver};
@@ -116,17 +125,61 @@ impl DisturbanceObserver {
 pub struct TorqueEstimate {
     /// External (reaction) torque estimate `τ̂_ext`, N·m (N).
     pub external_torque: DVector<f64>,
-    /// Acceleration estimate `q̈̂`, rad/s² (m/s²).
+    /// Acceleration over the last periods `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, rad/s² (m/s²).
     pub acceleration: DVector<f64>,
-    /// Interactive torque `τ̂_int` evaluated with `q̈̂`, N·m (N).
+    /// Interactive torque `τ̂_int` evaluated with `q̈̃`, N·m (N).
     pub interactive_torque: DVector<f64>,
+}
+
+/// The estimator's low-pass `Q` (module docs, step 4).
+#[derive(Debug, Clone, PartialEq)]
+struct LowPass {
+    pole: f64,
+    gain_now: f64,
+    gain_previous: f64,
+    previous_output: f64,
+    previous_input: f64,
+}
+
+impl LowPass {
+    fn new(bandwidth: f64, sample_time: f64, discretization: Discretization) -> Self {
+        let (pole, gain_now, gain_previous) = match discretization {
+            Discretization::Zoh => {
+                let pole = (-bandwidth * sample_time).exp();
+                (pole, 1.0 - pole, 0.0)
+            }
+            Discretization::Tustin => {
+                let denominator = 2.0 + bandwidth * sample_time;
+                let gain = bandwidth * sample_time / denominator;
+                ((2.0 - bandwidth * sample_time) / denominator, gain, gain)
+            }
+        };
+        LowPass {
+            pole,
+            gain_now,
+            gain_previous,
+            previous_output: 0.0,
+            previous_input: 0.0,
+        }
+    }
+
+    fn step(&mut self, input: f64) -> f64 {
+        let output = self.pole * self.previous_output
+            + self.gain_now * input
+            + self.gain_previous * self.previous_input;
+        self.previous_output = output;
+        self.previous_input = input;
+        output
+    }
 }
 
 /// The per-joint torque estimators (reaction-torque observers with the interactive torque).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TorqueEstimator {
-    filters: Vec<FirstOrderBlock>,
-    differentiators: Vec<FirstOrderBlock>,
+    filters: Vec<LowPass>,
+    sample_time: f64,
+    previous_velocities: Vec<f64>,
+    previous_currents: Vec<f64>,
 }
 
 impl TorqueEstimator {
@@ -137,29 +190,15 @@ impl TorqueEstimator {
         sample_time: f64,
         discretization: Discretization,
     ) -> Self {
-        let mut filters = Vec::with_capacity(arm.dof());
-        let mut differentiators = Vec::with_capacity(arm.dof());
-        for joint_idx in 0..arm.dof() {
-            let bandwidth = observer.bandwidth[joint_idx];
-            let (nominal_inertia, _) = nominal(arm, joint_idx);
-            filters.push(observer_filter(
-                bandwidth,
-                nominal_inertia,
-                sample_time,
-                discretization,
-            ));
-            differentiators.push(FirstOrderBlock::new(
-                bandwidth,
-                &[bandwidth],
-                -bandwidth,
-                &[bandwidth],
-                sample_time,
-                discretization,
-            ));
-        }
         TorqueEstimator {
-            filters,
-            differentiators,
+            filters: (0..arm.dof())
+                .map(|joint_idx| {
+                    LowPass::new(observer.bandwidth[joint_idx], sample_time, discretization)
+                })
+                .collect(),
+            sample_time,
+            previous_velocities: vec![0.0; arm.dof()],
+            previous_currents: vec![0.0; arm.dof()],
         }
     }
 
@@ -173,20 +212,23 @@ impl TorqueEstimator {
     ) -> TorqueEstimate {
         let n_joints = arm.dof();
         let acceleration = DVector::from_fn(n_joints, |joint_idx, _| {
-            self.differentiators[joint_idx].step(&[velocities[joint_idx]])
+            (velocities[joint_idx] - self.previous_velocities[joint_idx]) / self.sample_time
         });
         let interactive_torque =
             arm.interactive_torque(positions, velocities, acceleration.as_slice());
         let mass_matrix = arm.mass_matrix(positions);
         let friction = arm.friction_torque(velocities);
         let external_torque = DVector::from_fn(n_joints, |joint_idx, _| {
-            let (nominal_inertia, nominal_torque_constant) = nominal(arm, joint_idx);
-            let model_input = nominal_torque_constant * currents[joint_idx]
+            let (_, nominal_torque_constant) = nominal(arm, joint_idx);
+            let mean_current = 0.5 * (currents[joint_idx] + self.previous_currents[joint_idx]);
+            let model_input = nominal_torque_constant * mean_current
                 - interactive_torque[joint_idx]
-                - (mass_matrix[(joint_idx, joint_idx)] - nominal_inertia) * acceleration[joint_idx]
+                - mass_matrix[(joint_idx, joint_idx)] * acceleration[joint_idx]
                 - friction[joint_idx];
-            self.filters[joint_idx].step(&[model_input, velocities[joint_idx]])
+            self.filters[joint_idx].step(model_input)
         });
+        self.previous_velocities.copy_from_slice(velocities);
+        self.previous_currents.copy_from_slice(currents);
         TorqueEstimate {
             external_torque,
             acceleration,
@@ -196,9 +238,11 @@ impl TorqueEstimator {
 
     /// Zero every state.
     pub fn reset(&mut self) {
-        self.filters.iter_mut().for_each(FirstOrderBlock::reset);
-        self.differentiators
-            .iter_mut()
-            .for_each(FirstOrderBlock::reset);
+        for filter in &mut self.filters {
+            filter.previous_output = 0.0;
+            filter.previous_input = 0.0;
+        }
+        self.previous_velocities.fill(0.0);
+        self.previous_currents.fill(0.0);
     }
 }

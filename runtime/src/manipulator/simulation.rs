@@ -19,27 +19,22 @@
 //!
 //! # Sensors
 //!
-//! One [`AxisSensors`] per joint. Ideal: exact values. Realistic: an absolute encoder of
-//! 2²⁰ counts/rev on each revolute joint (the class of encoder a direct-drive motor carries,
-//! since no gear multiplies its resolution; a 16 384-count encoder would put steps of
-//! 0.38 rad/s into a 1 kHz differenced velocity), 1 µm per count on a prismatic joint,
-//! velocity by backward difference, 5 mA rms current noise. The measured current at sample
-//! `k` is the current held over the previous period plus noise.
+//! One [`AxisSensors`] per joint. Ideal: exact values. Realistic: an encoder with the motor's
+//! `encoder_counts` per joint revolution on a revolute joint (per metre on a prismatic one;
+//! by default 2²⁰ counts/rev, the class of absolute encoder a direct-drive motor carries, and
+//! 1 µm per count), velocity by backward difference, 5 mA rms current noise. The measured
+//! current at sample `k` is the current held over the previous period plus noise.
 
 use nalgebra::{DVector, Vector3, Vector6};
 use plantc_dsl::ir::JointKind;
 
-use super::Arm;
 use super::control::JointMeasurement;
 use super::environment::Wall;
 use super::kinematics::LinkFrame;
+use super::{Arm, ArmJoint};
 use crate::integrate::{IntegrationError, OdeSystem, Rk4};
 use crate::sensors::{AxisSensors, REALISTIC_CURRENT_NOISE_RMS, SensorModel, VelocityMeasurement};
 
-/// Encoder counts per revolution of a revolute joint's realistic sensor.
-pub const REVOLUTE_COUNTS_PER_REVOLUTION: f64 = 1_048_576.0;
-/// Encoder resolution of a prismatic joint's realistic sensor, m.
-pub const PRISMATIC_ENCODER_RESOLUTION: f64 = 1e-6;
 /// RK4 sub-steps per control period. With `Ts = 1 ms` the step is `h = 0.25 ms`: RK4 is stable
 /// for plant rates `λ < 2.78/h ≈ 10⁴ rad/s` and accurate (local error of order `(h λ)⁵/120`)
 /// for rates up to a few 10³ rad/s; the fastest plant rates are the Coulomb ramps,
@@ -48,13 +43,13 @@ pub const PRISMATIC_ENCODER_RESOLUTION: f64 = 1e-6;
 pub const DEFAULT_SUBSTEPS: usize = 4;
 
 /// The realistic or ideal sensor model of one joint.
-pub fn joint_sensor_model(kind: JointKind, realistic: bool) -> SensorModel {
+pub fn joint_sensor_model(joint: &ArmJoint, realistic: bool) -> SensorModel {
     if !realistic {
         return SensorModel::ideal();
     }
-    let resolution = match kind {
-        JointKind::Revolute => 2.0 * std::f64::consts::PI / REVOLUTE_COUNTS_PER_REVOLUTION,
-        JointKind::Prismatic => PRISMATIC_ENCODER_RESOLUTION,
+    let resolution = match joint.kind {
+        JointKind::Revolute => std::f64::consts::TAU / joint.motor.encoder_counts,
+        JointKind::Prismatic => 1.0 / joint.motor.encoder_counts,
     };
     SensorModel {
         encoder_resolution: Some(resolution),
@@ -158,7 +153,7 @@ impl<'a> ArmSimulation<'a> {
             .enumerate()
             .map(|(joint_idx, joint)| {
                 AxisSensors::new(
-                    joint_sensor_model(joint.kind, realistic_sensors),
+                    joint_sensor_model(joint, realistic_sensors),
                     sample_time,
                     seed,
                     joint_idx as u64,

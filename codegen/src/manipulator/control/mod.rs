@@ -21,19 +21,23 @@
 //!
 //! ```text
 //! τ̂_dis   = DOB(I, q̇)                                   (super::joint_filters, bandwidths g_dob)
-//! q̈̂      = s g/(s + g) q̇                                (bandwidths g of the torque estimator)
-//! v_i     = K_tn I_i − interactive_torque(q, q̇, q̈̂)_i − (M_ii(q) − J_n) q̈̂_i − f_i(q̇_i)
-//! τ̂_ext   = LPF_g(v + g J_n q̇) − g J_n q̇                 (torque estimator, MATH.md §3)
+//! q̈̃      = (q̇[k] − q̇[k−1])/Ts                           (torque estimator, MATH.md §3)
+//! v_i     = K_tn (I_i[k] + I_i[k−1])/2 − interactive_torque(q, q̇, q̈̃)_i − M_ii(q) q̈̃_i − f_i(q̇_i)
+//! τ̂_ext   = Q v                                          (Q: low-pass g/(s + g) without delay,
+//!                                                         super::joint_filters)
 //! J_t     = rows TASK_JACOBIAN_ROWS of tool_jacobian(q)   (force ∪ position axes, x y z rx ry rz)
 //! G       = J_t J_tᵀ + λ² 1                              (λ: singularity_damping)
 //! F̂       = G⁻¹ J_t τ̂_ext  = J#ᵀ τ̂_ext,  J# = J_tᵀ G⁻¹   (force the tool exerts, task rows)
 //! e_r     = x_cmd − x (translation rows), ½ Σ_c r_c × r_cmd,c (rotation rows)
-//! ẍ_ref,r = K_f (F_cmd − F̂)_r − (J̇q̇)_r                  (force rows)
+//! ẍ_ref,r = K_f (F_cmd − F̂)_r − K_vf (J_t q̇)_r − (J̇q̇)_r   (force rows)
 //!         = K_p e_r − K_v (J_t q̇)_r − (J̇q̇)_r              (position rows)
 //! q̈_ref   = J# ẍ_ref = J_tᵀ G⁻¹ ẍ_ref
 //! I_ref,i = clamp((J_n q̈_ref,i + τ̂_dis,i)/K_tn, −I_max, I_max)
 //! near_singular = J_t J_tᵀ − λ² 1 is not positive definite   (σ_min(J_t) ≤ λ)
 //! ```
+//!
+//! `K_vf` is the model's `force_damping`; with `K_vf = 0` its term is not emitted (the
+//! paper's law).
 //!
 //! Why the damped inverse is used always: it keeps the law continuous across the flag, and
 //! away from singularities it differs from `J_t⁻¹` by a relative `λ²/σ²`. Why this cancels the
@@ -57,7 +61,10 @@ use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use super::joint_filters::{BankInputs, FilterBank, emit_bank_step, located_discrete_bank};
+use super::joint_filters::{
+    BankInputs, EstimatorSignals, FilterBank, emit_acceleration, emit_bank_step,
+    emit_mean_motor_torque, emit_signal_update, located_discrete_bank,
+};
 use crate::EmitOptions;
 use crate::emit::{OperationCount, float_literal, float_type};
 
@@ -65,8 +72,7 @@ use crate::emit::{OperationCount, float_literal, float_type};
 fn state_field(bank: FilterBank) -> proc_macro2::Ident {
     crate::emit::ident::fixed(match bank {
         FilterBank::DisturbanceObserver => "disturbance_observer_state",
-        FilterBank::PseudoDifferentiator => "pseudo_differentiator_state",
-        FilterBank::TorqueEstimatorFilter => "torque_estimator_state",
+        FilterBank::EstimatorLowPass => "torque_estimator_state",
     })
 }
 
@@ -182,14 +188,9 @@ pub fn emit_controllers(
         FilterBank::DisturbanceObserver,
         "observer.disturbance.bandwidth",
     )?;
-    let differentiator_bank = discretized(
-        reaction,
-        FilterBank::PseudoDifferentiator,
-        "observer.reaction_torque.bandwidth",
-    )?;
     let estimator_bank = discretized(
         reaction,
-        FilterBank::TorqueEstimatorFilter,
+        FilterBank::EstimatorLowPass,
         "observer.reaction_torque.bandwidth",
     )?;
     let float = options.float;
@@ -213,39 +214,34 @@ pub fn emit_controllers(
         float,
         &mut count,
     );
-    let (differentiator_step, acceleration_estimate_array) = emit_bank_step(
-        &differentiator_bank,
-        FilterBank::PseudoDifferentiator,
-        &state_place(FilterBank::PseudoDifferentiator),
-        &measurement_inputs,
-        "acceleration_estimate",
-        float,
-        &mut count,
-    );
     let (estimator_step, external_torque_array) = emit_bank_step(
         &estimator_bank,
-        FilterBank::TorqueEstimatorFilter,
-        &state_place(FilterBank::TorqueEstimatorFilter),
+        FilterBank::EstimatorLowPass,
+        &state_place(FilterBank::EstimatorLowPass),
         &measurement_inputs,
         "external_torque",
         float,
         &mut count,
     );
-    let model_inputs = arm.joints.iter().enumerate().map(|(index, joint)| {
+    let signals = EstimatorSignals {
+        velocities: quote!(velocities),
+        currents: quote!(currents),
+        previous_velocities: quote!(self.previous_velocities),
+        previous_currents: quote!(self.previous_currents),
+    };
+    let acceleration_estimate_array =
+        emit_acceleration(arm.joints.len(), model.sample_time, &signals, float);
+    let model_inputs = (0..arm.joints.len()).map(|index| {
         let i = Literal::usize_unsuffixed(index);
-        let motor_torque = scaled(
-            joint.motor.nominal_torque_constant,
-            quote!(measurement.currents[#i]),
-            float,
-        );
-        let nominal_inertia = float_literal(joint.motor.nominal_inertia, float);
+        let motor_torque = emit_mean_motor_torque(arm, index, &signals, float);
         quote! {
             #motor_torque
                 - interactive[#i]
-                - (mass[#i][#i] - #nominal_inertia) * acceleration_estimate[#i]
+                - mass[#i][#i] * acceleration_estimate[#i]
                 - friction[#i]
         }
     });
+    let signal_update = emit_signal_update(&signals);
     let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
         let i = Literal::usize_unsuffixed(index);
         let torque_constant = joint.motor.nominal_torque_constant;
@@ -279,15 +275,22 @@ pub fn emit_controllers(
         float_literal(gains.kv, float),
         float_literal(gains.kf, float),
     );
+    let force_damping = (gains.force_damping != 0.0).then(|| {
+        let gain = float_literal(gains.force_damping, float);
+        move |row: &Literal| quote!(- #gain * task_velocity[#row])
+    });
     let needs_translation = rows.iter().any(|row| row.law == RowLaw::Translation);
     let needs_rotation = rows.iter().any(|row| row.law == RowLaw::Rotation);
     let task_accelerations = rows.iter().enumerate().map(|(index, row)| {
         let r = Literal::usize_unsuffixed(index);
         let a = Literal::usize_unsuffixed(row.jacobian_row);
         match row.law {
-            RowLaw::Force => quote! {
-                #kf * (reference.force[#a] - force_estimate[#r]) - jacobian_dot_qd[#a]
-            },
+            RowLaw::Force => {
+                let damping = force_damping.as_ref().map(|term| term(&r));
+                quote! {
+                    #kf * (reference.force[#a] - force_estimate[#r]) #damping - jacobian_dot_qd[#a]
+                }
+            }
             RowLaw::Translation => quote! {
                 #kp * (reference.position[#a] - tool_position[#a])
                     - #kv * task_velocity[#r] - jacobian_dot_qd[#a]
@@ -312,7 +315,7 @@ pub fn emit_controllers(
             let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);
         },
     };
-    let uses_task_velocity = needs_translation || needs_rotation;
+    let uses_task_velocity = needs_translation || needs_rotation || force_damping.is_some();
     // With no task rows at all the reference has nothing to command.
     let reference_unused = if rows.is_empty() {
         quote!(let _ = reference;)
@@ -349,8 +352,7 @@ pub fn emit_controllers(
     ));
     let helpers = linear_algebra::emit_linear_algebra(float, needs_rotation);
     let disturbance_field = state_field(FilterBank::DisturbanceObserver);
-    let differentiator_field = state_field(FilterBank::PseudoDifferentiator);
-    let estimator_field = state_field(FilterBank::TorqueEstimatorFilter);
+    let estimator_field = state_field(FilterBank::EstimatorLowPass);
     Ok(quote! {
         #task_rows_doc
         pub const TASK_ROWS: usize = #n_rows;
@@ -395,9 +397,10 @@ pub fn emit_controllers(
             pub disturbance: [#f; DOF],
             /// External (reaction) torque estimate `τ̂_ext`, N·m (N).
             pub external_torque: [#f; DOF],
-            /// Acceleration estimate `q̈̂` of the torque estimator, rad/s² (m/s²).
+            /// The torque estimator's acceleration over the last periods
+            /// `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, rad/s² (m/s²).
             pub acceleration_estimate: [#f; DOF],
-            /// Interactive torque `τ̂_int` evaluated with `q̈̂`, N·m (N).
+            /// Interactive torque `τ̂_int` evaluated with `q̈̃`, N·m (N).
             pub interactive_torque: [#f; DOF],
             /// Joint acceleration reference `q̈_ref` handed to the joints, rad/s² (m/s²).
             pub acceleration_reference: [#f; DOF],
@@ -415,7 +418,8 @@ pub fn emit_controllers(
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct Controller {
             #disturbance_field: [#f; DOF],
-            #differentiator_field: [#f; DOF],
+            previous_velocities: [#f; DOF],
+            previous_currents: [#f; DOF],
             #estimator_field: [#f; DOF],
         }
 
@@ -430,7 +434,8 @@ pub fn emit_controllers(
             pub const fn new() -> Self {
                 Controller {
                     #disturbance_field: [#zero; DOF],
-                    #differentiator_field: [#zero; DOF],
+                    previous_velocities: [#zero; DOF],
+                    previous_currents: [#zero; DOF],
                     #estimator_field: [#zero; DOF],
                 }
             }
@@ -445,16 +450,17 @@ pub fn emit_controllers(
             pub fn step(&mut self, measurement: &Measurement, reference: &Reference) -> ControlOutput {
                 let positions = &measurement.positions;
                 let velocities = &measurement.velocities;
+                let currents = &measurement.currents;
                 #reference_unused
                 #disturbance_step
                 let disturbance = #disturbance_array;
-                #differentiator_step
                 let acceleration_estimate = #acceleration_estimate_array;
                 let interactive = interactive_torque(positions, velocities, &acceleration_estimate);
                 let mass = mass_matrix(positions);
                 let friction = friction_torque(velocities);
                 let model_input = [#(#model_inputs),*];
                 #estimator_step
+                #signal_update
                 let external_torque = #external_torque_array;
                 let jacobian = tool_jacobian(positions);
                 let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];

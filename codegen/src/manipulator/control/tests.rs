@@ -33,6 +33,7 @@ fn task_rows_are_in_jacobian_order_with_their_laws() {
         kp: 1.0,
         kv: 1.0,
         kf: 1.0,
+        force_damping: 0.0,
         singularity_damping: 0.1,
     };
     let rows = task_rows(&gains);

@@ -9,8 +9,10 @@
 //!   so the task Jacobian is well conditioned; the geometry does not depend on the run seed.
 //! * Wall: normal `+e` through the tool's initial position (touching, no force), stiffness
 //!   `k = ω_f²/K_f` and damping `b = 2 ζ ω_f / K_f` with `ω_f = g_min/4` (`g_min` the lowest
-//!   torque-estimator bandwidth) and `ζ = 0.9`: the force loop `δ̈ = K_f(F_cmd − k δ − b δ̇)`
-//!   then has its natural frequency a quarter of the estimator's bandwidth.
+//!   torque-estimator bandwidth) and `ζ =` [`WALL_DAMPING_RATIO`] (a moderately damped
+//!   surface): the force loop `δ̈ = K_f(F_cmd − k δ − b δ̇) − K_vf δ̇` then has its natural
+//!   frequency a quarter of the estimator's bandwidth and the damping ratio
+//!   `ζ + K_vf/(2 ω_f)`, `K_vf` the controller's `force_damping`.
 //! * Force command `F_cmd = −F(t) e` (the robot pushes into the wall along `−e`, `−y` for the
 //!   two-link arm). Step: `F = 0` before [`START_TIME`], [`FORCE_LEVEL`] after. Sine: a
 //!   smooth ramp to [`FORCE_LEVEL`] over [`SINE_RAMP`], then
@@ -82,7 +84,7 @@ pub enum Profile {
 const SINE_START: f64 = START_TIME + SINE_RAMP;
 
 /// `½(1 − cos(π s))` for `s ∈ [0, 1]`, clamped outside.
-fn smooth_unit_step(fraction: f64) -> f64 {
+pub fn smooth_unit_step(fraction: f64) -> f64 {
     0.5 * (1.0 - (PI * fraction.clamp(0.0, 1.0)).cos())
 }
 
@@ -108,10 +110,18 @@ pub fn force_magnitude(profile: Profile, time: f64) -> f64 {
 }
 
 /// Start of the window the error figures use, s.
-fn steady_window_start(profile: Profile) -> f64 {
+pub fn error_window_start(profile: Profile) -> f64 {
     match profile {
         Profile::Step => START_TIME + TRANSIENT,
         Profile::Sine => SINE_START + TRANSIENT,
+    }
+}
+
+/// Start of the window the correlation uses, s: the step time, or the error window's start.
+pub fn correlation_window_start(profile: Profile) -> f64 {
+    match profile {
+        Profile::Step => START_TIME,
+        Profile::Sine => error_window_start(profile),
     }
 }
 
@@ -152,22 +162,24 @@ pub fn working_configuration(arm: &Arm, manipulator: &Manipulator, axes: &[TaskA
     best.1
 }
 
+/// Damping ratio the wall alone gives the force loop (module docs).
+pub const WALL_DAMPING_RATIO: f64 = 0.3;
+
 /// The wall for the force loop: see the module docs.
-fn wall_for(
+pub fn wall_for(
     force_axis_row: usize,
     tool_position: &Vector3<f64>,
     lowest_bandwidth: f64,
     force_gain: f64,
 ) -> Wall {
     let loop_frequency = lowest_bandwidth / 4.0;
-    let damping_ratio = 0.9;
     Wall {
         normal: Unit::new_unchecked(Vector3::from_fn(|row, _| {
             if row == force_axis_row { 1.0 } else { 0.0 }
         })),
         surface_point: *tool_position,
         stiffness: loop_frequency * loop_frequency / force_gain,
-        damping: 2.0 * damping_ratio * loop_frequency / force_gain,
+        damping: 2.0 * WALL_DAMPING_RATIO * loop_frequency / force_gain,
     }
 }
 
@@ -265,7 +277,8 @@ pub fn run(
         .position(|&axis| axis == force_axis)
         .unwrap_or(0);
     let total_steps = (duration / model.sample_time).round() as usize;
-    let window_start = steady_window_start(profile);
+    let window_start = error_window_start(profile);
+    let correlation_start = correlation_window_start(profile);
     let mut times = Vec::new();
     let (mut estimates, mut truths, mut commands) = (Vec::new(), Vec::new(), Vec::new());
     let mut position_errors = Vec::new();
@@ -313,11 +326,7 @@ pub fn run(
         ]);
         trace.push(row);
         near_singular_count += usize::from(output.near_singular);
-        let in_correlation_window = match profile {
-            Profile::Step => time >= START_TIME,
-            Profile::Sine => time >= window_start,
-        };
-        if in_correlation_window {
+        if time >= correlation_start {
             times.push(time);
             estimates.push(output.force_estimate[force_estimate_index]);
             truths.push(contact[force_row]);
@@ -394,7 +403,7 @@ fn summarise(
     total_steps: usize,
     wall: &Wall,
 ) -> Summary {
-    let window_start = steady_window_start(profile);
+    let window_start = error_window_start(profile);
     let steady: Vec<usize> = (0..times.len())
         .filter(|&index| times[index] >= window_start)
         .collect();
