@@ -21,6 +21,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use plantc_dsl::ir::{Model, Plant};
 use plantc_runtime::progress::TerminalProgress;
 use plantc_runtime::scenario::{self, Outcome, RunOptions, ScenarioError};
 use plantc_runtime::{plot, sensors};
@@ -120,7 +121,7 @@ pub fn run(args: &Args) -> ExitCode {
             };
         }
     };
-    match write_outcome(output, &outcome, args, &model.name, model.sample_time, name) {
+    match write_outcome(output, &outcome, args, model, name) {
         Ok(written) => {
             for path in written {
                 println!("wrote {}", path.display());
@@ -207,28 +208,44 @@ fn write_outcome(
     directory: &Path,
     outcome: &Outcome,
     args: &Args,
-    model_name: &str,
-    sample_time: f64,
+    model: &Model,
     scenario_name: &str,
 ) -> Result<Vec<PathBuf>, String> {
+    let sample_time = model.sample_time;
     let mut written = Vec::new();
     let trace_path = directory.join("trace.csv");
     write_atomically(&trace_path, outcome.trace.to_csv().as_bytes())?;
     written.push(trace_path);
     let duration = outcome.trace.rows().len() as f64 * sample_time;
     let sensor_model = sensors::SensorModel::choose(!args.ideal_sensors);
-    let summary = json!({
-        "model": model_name,
+    let realistic = !args.ideal_sensors;
+    let encoder_counts = match &model.plant {
+        Plant::Chain(_) => json!(
+            sensor_model
+                .encoder_resolution
+                .map(|quantum| (std::f64::consts::TAU / quantum).round())
+        ),
+        Plant::Manipulator(arm) => json!(realistic.then(|| {
+            arm.joints
+                .iter()
+                .map(|joint| joint.motor.encoder_counts)
+                .collect::<Vec<_>>()
+        })),
+    };
+    let encoder_key = match &model.plant {
+        Plant::Chain(_) => "encoder_counts_per_revolution",
+        Plant::Manipulator(_) => "encoder_counts_per_joint",
+    };
+    let mut summary = json!({
+        "model": &model.name,
         "scenario": scenario_name,
         "seed": args.seed,
-        "realistic_sensors": !args.ideal_sensors,
-        "encoder_counts_per_revolution": sensor_model
-            .encoder_resolution
-            .map(|quantum| (std::f64::consts::TAU / quantum).round()),
+        "realistic_sensors": realistic,
         "current_noise_rms_a": sensor_model.current_noise_rms,
         "duration_s": duration,
         "figures": outcome.summary,
     });
+    summary[encoder_key] = encoder_counts;
     let text = serde_json::to_string_pretty(&summary)
         .map_err(|error| format!("cannot encode the summary: {error}"))?;
     let summary_path = directory.join("summary.json");
@@ -376,6 +393,34 @@ mod tests {
         assert_eq!(plantc(&[&path, "--scenario", "ring-modes"]), usage);
         assert_eq!(plantc(&[&path, "--list"]), ExitCode::SUCCESS);
         assert!(!directory.path().join("out").exists());
+    }
+
+    #[test]
+    fn manipulator_summary_reports_each_joint_encoder_of_the_model() {
+        let arm = format!("{}/models/two-link-arm.plant", env!("CARGO_MANIFEST_DIR"));
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let summary_of = |extra: &[&str]| {
+            let out = directory.path().join(format!("out{}", extra.len()));
+            let mut arguments = vec![
+                arm.as_str(),
+                "--scenario",
+                "force-step",
+                "--duration",
+                "0.05",
+                "-o",
+                out.to_str().expect("utf-8"),
+            ];
+            arguments.extend_from_slice(extra);
+            assert_eq!(plantc(&arguments), ExitCode::SUCCESS);
+            let text = std::fs::read_to_string(out.join("summary.json")).expect("summary");
+            serde_json::from_str::<serde_json::Value>(&text).expect("json")
+        };
+        // `encoder_counts = 2^24;` on both motors of the model file.
+        assert_eq!(
+            summary_of(&[])["encoder_counts_per_joint"],
+            serde_json::json!([16_777_216.0, 16_777_216.0])
+        );
+        assert!(summary_of(&["--ideal-sensors"])["encoder_counts_per_joint"].is_null());
     }
 
     #[test]
