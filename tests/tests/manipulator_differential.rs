@@ -103,6 +103,52 @@ macro_rules! manipulator_differential_tests {
                 values.iter().map(|&value| f64::from(value)).collect()
             }
 
+            /// Every table point, every segment's midpoint and beyond both ends: the generated
+            /// bisection must land in the segment the runtime's search finds.
+            #[test]
+            fn friction_tables_agree_at_every_point_midpoint_and_beyond_the_ends() {
+                let model = manipulator($file);
+                let arm = Arm::new(&model);
+                let tables: Vec<Option<&Vec<f64>>> = model
+                    .joints
+                    .iter()
+                    .map(|joint| joint.friction.table.as_ref().map(|table| &table.velocity))
+                    .collect();
+                let longest = tables.iter().flatten().map(|v| v.len()).max().unwrap_or(0);
+                for sample in 0..2 * longest + 2 {
+                    let qd: [f64; DOF] = std::array::from_fn(|joint| {
+                        let Some(velocities) = tables[joint] else {
+                            return 0.0;
+                        };
+                        let (first, last) = (velocities[0], velocities[velocities.len() - 1]);
+                        let point = (sample / 2).min(velocities.len() - 1);
+                        if sample == 0 {
+                            first - 1.0
+                        } else if sample == 2 * longest + 1 {
+                            last + 1.0
+                        } else if sample % 2 == 0 {
+                            velocities[point]
+                        } else {
+                            velocities
+                                .get(point + 1)
+                                .map_or(last, |next| 0.5 * (velocities[point] + next))
+                        }
+                    });
+                    let generated = generated::friction_torque(&qd);
+                    let reference = arm.friction_torque(&qd);
+                    for joint in 0..DOF {
+                        assert!(
+                            (generated[joint] - reference[joint]).abs()
+                                <= 1e-12 * reference[joint].abs().max(1.0),
+                            "joint {joint} at {} : generated {} vs runtime {}",
+                            qd[joint],
+                            generated[joint],
+                            reference[joint]
+                        );
+                    }
+                }
+            }
+
             proptest! {
                 #![proptest_config(ProptestConfig::with_cases(64))]
 

@@ -7,10 +7,12 @@
 //! f(v) = viscous · v + coulomb · clamp(v / v_s, −1, 1) + table(v)
 //! ```
 //!
-//! with terms whose coefficient is zero left out. A table becomes a `const [[_; 2]; N]` of
-//! `(velocity, torque)` points and is interpolated by one small generic function: a
-//! fixed-length loop over the array that holds the end values beyond the first and last point.
-//! It never indexes with a computed index and never allocates, so it cannot panic.
+//! with terms whose coefficient is zero left out. A table becomes a `const [[_; 3]; N]` of
+//! `(velocity, torque, slope to the next point)` rows (slopes computed here; the last row's is
+//! zero) and is interpolated by one small generic function that holds the end values beyond
+//! the first and last point and finds the segment by bisection: `⌈log₂(N − 1)⌉` comparisons
+//! and one multiply-add, no division. Its only computed index goes through `get`, so it cannot
+//! panic, and it never allocates.
 
 use plantc_dsl::ir::{Friction, Manipulator};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -28,23 +30,30 @@ pub fn emit_friction(arm: &Manipulator, float: Float) -> TokenStream {
     for (index, joint) in arm.joints.iter().enumerate() {
         let table_name = Ident::new(&format!("FRICTION_TABLE_JOINT_{index}"), Span::call_site());
         if let Some(table) = &joint.friction.table {
-            let points = table
-                .velocity
-                .iter()
-                .zip(&table.torque)
-                .map(|(&velocity, &torque)| {
-                    let (velocity, torque) =
-                        (float_literal(velocity, float), float_literal(torque, float));
-                    quote!([#velocity, #torque])
-                });
+            let points = (0..table.velocity.len()).map(|point| {
+                let (velocity, torque) = (table.velocity[point], table.torque[point]);
+                let slope = match (table.velocity.get(point + 1), table.torque.get(point + 1)) {
+                    (Some(next_velocity), Some(next_torque)) => {
+                        (next_torque - torque) / (next_velocity - velocity)
+                    }
+                    _ => 0.0,
+                };
+                let (velocity, torque, slope) = (
+                    float_literal(velocity, float),
+                    float_literal(torque, float),
+                    float_literal(slope, float),
+                );
+                quote!([#velocity, #torque, #slope])
+            });
             let count = Literal::usize_unsuffixed(table.velocity.len());
             let doc = format!(
-                " Friction table of joint `{}`: (velocity rad/s or m/s, friction N·m or N) points.",
+                " Friction table of joint `{}`: (velocity rad/s or m/s, friction N·m or N, slope \
+                 to the next point) rows.",
                 joint.name
             );
             tables.push(quote! {
                 #[doc = #doc]
-                const #table_name: [[#float_type; 2]; #count] = [#(#points),*];
+                const #table_name: [[#float_type; 3]; #count] = [#(#points),*];
             });
         }
         entries.push(joint_friction(&joint.friction, index, &table_name, float));
@@ -108,30 +117,41 @@ fn joint_friction(
 
 fn table_helper(float: Float) -> TokenStream {
     let float_type = float_type(float);
+    let zero = float_literal(0.0, float);
     quote! {
-        /// Linear interpolation in `(velocity, torque)` points sorted by velocity, held constant
-        /// beyond the first and last point. A fixed-length loop: no computed index, no panic.
+        /// Linear interpolation in `(velocity, torque, slope)` rows sorted by velocity, held
+        /// constant beyond the first and last point; the segment is found by bisection with
+        /// `get`, so there is no panicking index.
         fn interpolate_friction_table<const N: usize>(
-            table: &[[#float_type; 2]; N],
+            table: &[[#float_type; 3]; N],
             velocity: #float_type,
         ) -> #float_type {
-            let mut torque = match table.first() {
-                Some(first) => first[1],
-                None => return 0.0,
+            let (Some(first), Some(last)) = (table.first(), table.last()) else {
+                return #zero;
             };
-            let mut previous: Option<[#float_type; 2]> = None;
-            for point in table {
-                if let Some(lower) = previous {
-                    if velocity >= point[0] {
-                        torque = point[1];
-                    } else if velocity > lower[0] {
-                        let fraction = (velocity - lower[0]) / (point[0] - lower[0]);
-                        torque = lower[1] + fraction * (point[1] - lower[1]);
-                    }
-                }
-                previous = Some(*point);
+            if velocity.is_nan() || velocity <= first[0] {
+                return first[1];
             }
-            torque
+            if velocity >= last[0] {
+                return last[1];
+            }
+            // Invariant: table[low][0] ≤ velocity < table[high][0]. Saturating arithmetic
+            // (never saturating here) keeps overflow checks out of the code.
+            let (mut low, mut high) = (0, N.saturating_sub(1));
+            loop {
+                let span = high.saturating_sub(low);
+                if span <= 1 {
+                    break;
+                }
+                let middle = low.saturating_add(span / 2);
+                match table.get(middle) {
+                    Some(point) if point[0] <= velocity => low = middle,
+                    _ => high = middle,
+                }
+            }
+            table
+                .get(low)
+                .map_or(#zero, |point| point[1] + (velocity - point[0]) * point[2])
         }
     }
 }
