@@ -359,8 +359,35 @@ pub fn warnings(model: &ir::Model, context: &mut Context) {
                     }
                 }
             }
+            if let Some(force) = &manipulator.force {
+                undamped_force_axes_warning(force, context);
+            }
         }
     }
+}
+
+/// The paper's hybrid law leaves a force axis a double integrator of the force error.
+fn undamped_force_axes_warning(force: &ir::ForceController, context: &mut Context) {
+    if force.force_damping > 0.0 || force.force_axes.is_empty() {
+        return;
+    }
+    let span = context.source_map.locate("controller.force");
+    context.report(
+        Diagnostic::warning(
+            codes::UNDAMPED_FORCE_AXES,
+            "the force axes have no velocity damping",
+            span,
+        )
+        .with_label("`force_damping` is zero")
+        .with_note(
+            "out of contact, or whenever the force estimate equals the command, the tool keeps \
+             whatever velocity it has along a force axis",
+        )
+        .with_help(
+            "add `force_damping = ... 1/s;`: against a surface of stiffness K_w it adds \
+             force_damping / (2 sqrt(kf K_w)) to the force loop's damping ratio",
+        ),
+    );
 }
 
 #[cfg(test)]

@@ -88,5 +88,7 @@ pub const BANDWIDTH_HIGH: &str = "W0001";
 pub const COULOMB_RAMP_WIDE: &str = "W0002";
 /// A `let` constant that is never used.
 pub const UNUSED_LET: &str = "W0003";
+/// Force axes without velocity damping (`force_damping` zero or absent).
+pub const UNDAMPED_FORCE_AXES: &str = "W0004";
 /// A derived filter bandwidth is high for the sample rate (code generation).
 pub const HIGH_BANDWIDTH: &str = "W0501";

@@ -75,6 +75,19 @@ fn warnings_do_not_reject_the_model() {
         check(&chain_with("let unused = 3 mm;")),
         [codes::UNUSED_LET]
     );
+    let force = |damping: &str| {
+        arm_with(
+            "",
+            &format!(
+                "observer disturbance {{ bandwidth = 200 rad/s; }}
+                 observer reaction_torque {{ bandwidth = 200 rad/s; }}
+                 controller force {{ force_axes = [y]; kp = 1 1/s^2; kv = 1 1/s; kf = 1 m/(s^2*N); {damping} }}"
+            ),
+        )
+    };
+    assert_eq!(check(&force("")), [codes::UNDAMPED_FORCE_AXES]);
+    assert!(compile(&force("")).model.is_some());
+    assert_eq!(check(&force("force_damping = 40 1/s;")), Vec::<&str>::new());
 }
 
 #[test]
