@@ -178,7 +178,7 @@ pub struct GeneratedOutput {
     pub disturbance: Vec<f64>,
     /// `τ̂_ext`.
     pub external_torque: Vec<f64>,
-    /// `q̈̂`.
+    /// `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, the torque estimator's acceleration.
     pub acceleration_estimate: Vec<f64>,
     /// `τ̂_int`.
     pub interactive_torque: Vec<f64>,
