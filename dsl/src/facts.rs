@@ -300,6 +300,7 @@ fn manipulator_parameters(manipulator: &ir::Manipulator, out: &mut BTreeMap<Stri
             format!("{path}.motor.nominal_torque_constant"),
             motor.nominal_torque_constant,
         );
+        out.insert(format!("{path}.motor.encoder_counts"), motor.encoder_counts);
         friction_parameters(&format!("{path}.friction."), "table", &joint.friction, out);
     }
     for link in &manipulator.links {
@@ -353,6 +354,10 @@ fn manipulator_parameters(manipulator: &ir::Manipulator, out: &mut BTreeMap<Stri
         out.insert("controller.force.kp".to_owned(), controller.kp);
         out.insert("controller.force.kv".to_owned(), controller.kv);
         out.insert("controller.force.kf".to_owned(), controller.kf);
+        out.insert(
+            "controller.force.force_damping".to_owned(),
+            controller.force_damping,
+        );
         out.insert(
             "controller.force.singularity_damping".to_owned(),
             controller.singularity_damping,
