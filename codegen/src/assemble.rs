@@ -230,6 +230,13 @@ fn readme(
             }
         }
     }
+    if let Plant::Manipulator(arm) = &model.plant {
+        text.push_str(&crate::manipulator::readme::sections(
+            model,
+            arm,
+            &crate_name,
+        ));
+    }
     text
 }
 

@@ -9,13 +9,14 @@
 //!   one hash-consed DAG per generated function --symbolic::emit_body--> `let` bindings
 //! ```
 //!
-//! Out: `pub const DOF`, `mass_matrix`, `coriolis_matrix`, `coriolis_torque`,
+//! Out: `pub const SAMPLE_TIME`, `pub const DOF`, `mass_matrix`, `coriolis_matrix`, `coriolis_torque`,
 //! `gravity_torque`, `friction_torque`, `inverse_dynamics`, `interactive_torque`, `tool_pose`,
 //! `tool_jacobian`, `tool_jacobian_dot_qd` (names and signatures from the generated dynamics
 //! API), in `f64` or `f32`; when the model asks for them, `DisturbanceObserver`,
 //! `TorqueEstimator` (+ `TorqueEstimate`) and `AccelerationController` (+ `JointMeasurement`,
 //! `JointReference`, `JointControlOutput`). Each function body is allocation-free, loop-free (except the
-//! fixed-length friction-table loop) and panic-free: every array index is a constant.
+//! friction-table bisection) and panic-free: every array index is a constant, except the
+//! bisection's, which goes through `get`.
 //!
 //! The recursive algorithms are evaluated symbolically, so the DAG size grows like `n` (inverse
 //! dynamics, gravity, kinematics) or `n²` (mass matrix) with the number of joints `n`, instead
@@ -35,6 +36,7 @@ pub mod kinematics;
 pub mod newton_euler;
 pub mod observers;
 pub mod prepared;
+pub mod readme;
 /// Sine and cosine together in `core` only: compiled and tested here, and embedded verbatim
 /// (made private) into generated code that needs it.
 pub mod sin_cos_support;
@@ -101,7 +103,18 @@ pub fn emit(
         acceleration::emit_joint_measurement(options.float)
     };
     let hybrid_controller = control::emit_controllers(model, arm, source_map, options)?;
-    Ok(quote!(#dynamics #observers #measurement #controller #hybrid_controller))
+    let sample_time = crate::emit::float_literal(model.sample_time, options.float);
+    let sample_time_doc = format!(
+        " Control period in seconds ({} s) the observers and controllers were designed for: \
+         call every `step` once per period.",
+        crate::emit::human_number(model.sample_time)
+    );
+    let float = float_type(options.float);
+    Ok(quote! {
+        #[doc = #sample_time_doc]
+        pub const SAMPLE_TIME: #float = #sample_time;
+        #dynamics #observers #measurement #controller #hybrid_controller
+    })
 }
 
 /// The dynamics items (constant, functions, friction tables) for `arm`, which must satisfy the
