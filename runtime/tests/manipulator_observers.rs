@@ -228,3 +228,47 @@ fn straight_arm_is_flagged_near_singular() {
     assert!(flagged);
     assert!(force.iter().all(|value| value.is_finite()));
 }
+
+/// In free space the torque estimator must report no external torque while the arm follows
+/// large acceleration steps: every acceleration-dependent term goes through the same filter
+/// and the current is the one that drove the measured acceleration. Realistic sensors
+/// (differenced encoder velocity, the alignment the estimator is built for; 2²⁴ counts, 5 mA
+/// noise): measured 0.062 N·m. The paper's form (the pseudo-derivative `s g/(s + g)` as the
+/// acceleration, `J_n q̈` filtered once and `(M − J_n) q̈` twice, the current a period late)
+/// measured 3.6 N·m here.
+#[test]
+fn torque_estimator_reports_nothing_in_free_space_through_acceleration_steps() {
+    let model = two_link_arm();
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let arm = Arm::new(manipulator);
+    let mut controller =
+        JointAccelerationController::new(&model, &arm, manipulator).expect("controller");
+    let start = [0.5, 1.2];
+    let mut simulation = ArmSimulation::new(&arm, &start, model.sample_time, true, 1);
+    let mut worst: f64 = 0.0;
+    for step in 0..600 {
+        let time = step as f64 * model.sample_time;
+        // ±20 rad/s² steps every 0.1 s on both joints, position and velocity left free.
+        let sign = if (time / 0.1) as usize % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let measurement = simulation.measure();
+        let reference = JointReference {
+            position: measurement.positions.clone(),
+            velocity: measurement.velocities.clone(),
+            acceleration: vec![20.0 * sign, -20.0 * sign],
+        };
+        let output = controller.step(&arm, &measurement, &reference);
+        let estimate = output.torque_estimate.expect("estimator requested");
+        // After the estimator's start-up (20 time constants of the 200 rad/s filter).
+        if time >= 0.1 {
+            worst = worst.max(estimate.external_torque.abs().max());
+        }
+        simulation
+            .advance(&output.current_reference)
+            .expect("finite");
+    }
+    assert!(worst < 0.1, "largest |τ̂_ext| in free space: {worst} N·m");
+}
