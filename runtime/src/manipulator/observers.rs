@@ -44,8 +44,8 @@
 //! the mean of the currents that drove them. With exact instantaneous velocities (the
 //! simulator's ideal sensors) the pairing is off by half a period, which shows only while the
 //! current steps: in free space under ±20 rad/s² steps the two-link arm's estimate stays within
-//! 0.06 N·m with differenced velocities and peaks at 1.1 N·m with exact ones (3.6 N·m either
-//! way in the paper's form). The acceleration is not taken as the second difference of the
+//! 0.06 N·m with differenced velocities and peaks at 1.1 N·m with exact ones (3.4–3.6 N·m
+//! in the paper's form). The acceleration is not taken as the second difference of the
 //! positions, which would pair exactly with either sensor, because in single precision that
 //! divides the rounding of an absolute angle by `Ts²`. With `τ_ext` the load the environment puts on the
 //! joint (`M q̈ + C q̇ + g + τ_f + τ_ext = K_t I`), `τ̂_ext → τ_ext` when the model is exact: for
