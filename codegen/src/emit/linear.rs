@@ -58,19 +58,68 @@ pub fn emit_step(
         statements.extend(quote!(let #output = #value;));
     }
     if n_states > 0 {
-        let rows = (0..n_states).map(|row| {
-            row_combination(&system.phi, &system.gamma, row, &state_local, inputs)
-                .emit(float, count)
-        });
+        let rows: Vec<TokenStream> = (0..n_states)
+            .map(
+                |row| match output_equal_to_next_state(system, row, outputs.len()) {
+                    // The same coefficients in the same order: the same value, computed once.
+                    Some(output) => {
+                        let output = &outputs[output];
+                        quote!(#output)
+                    }
+                    None => row_combination(&system.phi, &system.gamma, row, &state_local, inputs)
+                        .emit(float, count),
+                },
+            )
+            .collect();
         statements.extend(quote!(#state_place = [#(#rows),*];));
     }
     statements
+}
+
+/// The first output whose row `[C D]` equals state `row`'s `[Φ Γ]` entry for entry, if any.
+fn output_equal_to_next_state(
+    system: &DiscreteSystem,
+    row: usize,
+    outputs: usize,
+) -> Option<usize> {
+    (0..outputs.min(system.c.nrows())).find(|&output| {
+        system.c.row(output) == system.phi.row(row) && system.d.row(output) == system.gamma.row(row)
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::DMatrix;
+
+    #[test]
+    fn an_output_equal_to_the_next_state_is_reused() {
+        // y = 0.8 x + 0.2 u and x' = 0.8 x + 0.2 u: the step-invariant low-pass read after
+        // its update.
+        let system = DiscreteSystem {
+            phi: DMatrix::from_row_slice(1, 1, &[0.8]),
+            gamma: DMatrix::from_row_slice(1, 1, &[0.2]),
+            c: DMatrix::from_row_slice(1, 1, &[0.8]),
+            d: DMatrix::from_row_slice(1, 1, &[0.2]),
+        };
+        let mut count = OperationCount::default();
+        let tokens = emit_step(
+            &system,
+            &quote!(self.state),
+            &[quote!(input)],
+            &[super::super::ident::fixed("output")],
+            Float::F64,
+            &mut count,
+        );
+        assert_eq!(
+            tokens.to_string(),
+            "let state = self . state ; \
+             let output = 0.8_f64 * state [0] + 0.2_f64 * input ; \
+             self . state = [output] ;"
+        );
+        assert_eq!(count.multiplications, 2);
+        assert_eq!(count.additions, 1);
+    }
 
     #[test]
     fn step_outputs_before_advancing_and_skips_zeros() {
