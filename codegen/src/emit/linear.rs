@@ -92,16 +92,8 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
-    #[test]
-    fn an_output_equal_to_the_next_state_is_reused() {
-        // y = 0.8 x + 0.2 u and x' = 0.8 x + 0.2 u: the step-invariant low-pass read after
-        // its update.
-        let system = DiscreteSystem {
-            phi: DMatrix::from_row_slice(1, 1, &[0.8]),
-            gamma: DMatrix::from_row_slice(1, 1, &[0.2]),
-            c: DMatrix::from_row_slice(1, 1, &[0.8]),
-            d: DMatrix::from_row_slice(1, 1, &[0.2]),
-        };
+    /// The step of `system` with one input `input` and one output `output`, and its count.
+    fn step_of(system: DiscreteSystem) -> (TokenStream, OperationCount) {
         let mut count = OperationCount::default();
         let tokens = emit_step(
             &system,
@@ -111,6 +103,19 @@ mod tests {
             Float::F64,
             &mut count,
         );
+        (tokens, count)
+    }
+
+    #[test]
+    fn an_output_equal_to_the_next_state_is_reused() {
+        // y = 0.8 x + 0.2 u and x' = 0.8 x + 0.2 u: the step-invariant low-pass read after
+        // its update.
+        let (tokens, count) = step_of(DiscreteSystem {
+            phi: DMatrix::from_row_slice(1, 1, &[0.8]),
+            gamma: DMatrix::from_row_slice(1, 1, &[0.2]),
+            c: DMatrix::from_row_slice(1, 1, &[0.8]),
+            d: DMatrix::from_row_slice(1, 1, &[0.2]),
+        });
         assert_eq!(
             tokens.to_string(),
             "let state = self . state ; \
@@ -123,21 +128,12 @@ mod tests {
 
     #[test]
     fn step_outputs_before_advancing_and_skips_zeros() {
-        let system = DiscreteSystem {
+        let (tokens, count) = step_of(DiscreteSystem {
             phi: DMatrix::from_row_slice(2, 2, &[0.5, 0.0, 1.0, 0.25]),
             gamma: DMatrix::from_row_slice(2, 1, &[1.0, 0.0]),
             c: DMatrix::from_row_slice(1, 2, &[0.0, 2.0]),
             d: DMatrix::from_row_slice(1, 1, &[-1.0]),
-        };
-        let mut count = OperationCount::default();
-        let tokens = emit_step(
-            &system,
-            &quote!(self.state),
-            &[quote!(input)],
-            &[super::super::ident::fixed("output")],
-            Float::F64,
-            &mut count,
-        );
+        });
         assert_eq!(
             tokens.to_string(),
             "let state = self . state ; \
