@@ -153,7 +153,6 @@ fn main() {
                     &output.disturbance,
                     &output.external_torque,
                     &output.acceleration_estimate,
-                    &output.interactive_torque,
                     &output.acceleration_reference,
                 ] {
                     words.extend(field.iter().map(|&value| word(value as f64)));
@@ -180,8 +179,6 @@ pub struct GeneratedOutput {
     pub external_torque: Vec<f64>,
     /// `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, the torque estimator's acceleration.
     pub acceleration_estimate: Vec<f64>,
-    /// `τ̂_int`.
-    pub interactive_torque: Vec<f64>,
     /// `q̈_ref`.
     pub acceleration_reference: Vec<f64>,
     /// `F̂` on the task rows.
@@ -290,9 +287,8 @@ impl GeneratedController {
             disturbance: part(1),
             external_torque: part(2),
             acceleration_estimate: part(3),
-            interactive_torque: part(4),
-            acceleration_reference: part(5),
-            force_estimate: numbers[6 * n..].to_vec(),
+            acceleration_reference: part(4),
+            force_estimate: numbers[5 * n..].to_vec(),
             near_singular: flag == "1",
         }
     }

@@ -61,15 +61,6 @@ fn reference_values(output: &ForceControlOutput) -> NamedValues {
                 .collect(),
         ),
         (
-            "interactive_torque",
-            output
-                .torque_estimate
-                .interactive_torque
-                .iter()
-                .copied()
-                .collect(),
-        ),
-        (
             "force_estimate",
             output.force_estimate.iter().copied().collect(),
         ),
@@ -85,7 +76,6 @@ fn generated_values(output: &GeneratedOutput) -> NamedValues {
             "acceleration_estimate",
             output.acceleration_estimate.clone(),
         ),
-        ("interactive_torque", output.interactive_torque.clone()),
         ("force_estimate", output.force_estimate.clone()),
     ]
 }

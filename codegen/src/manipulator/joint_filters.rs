@@ -1,8 +1,6 @@
-//! The per-joint pieces every generated manipulator observer is made of: the disturbance
-//! observer bank, the torque estimator's low-pass bank and its input signals (the acceleration
-//! over the last periods and the mean current). The standalone `DisturbanceObserver` and
-//! `TorqueEstimator` ([`super::observers`]) and the hybrid `Controller` ([`super::control`])
-//! are all emitted from these.
+//! The two per-joint filter banks the generated manipulator observers are made of: the
+//! disturbance observer and the torque estimator's low-pass, emitted into `DisturbanceObserver`
+//! and `TorqueEstimator` by [`super::observers`] (the hybrid `Controller` runs those types).
 //!
 //! In: the arm (nominal inertia `J_n` and torque constant `K_tn` of every motor), the
 //! bandwidths `g` of the two observers, the sample time `Ts` and the model's discretisation.
@@ -138,87 +136,19 @@ pub fn located_discrete_bank(
     })
 }
 
-/// Where a bank's inputs come from: the arrays (of length `DOF`) holding the motor currents
-/// and the joint velocities. The estimator low-pass's input is always the local array
-/// `model_input`.
-pub struct BankInputs {
-    /// Motor currents, A.
-    pub currents: TokenStream,
-    /// Joint velocities, rad/s (m/s).
-    pub velocities: TokenStream,
-}
-
-/// Input expressions of `bank`, in the column order of its `B` and `D`.
-fn bank_inputs(bank: FilterBank, n: usize, arrays: &BankInputs) -> Vec<TokenStream> {
+/// Input expressions of `bank`, in the column order of its `B` and `D`: the step's
+/// `currents` and `velocities` parameters, or the local array `model_input`.
+fn bank_inputs(bank: FilterBank, n: usize) -> Vec<TokenStream> {
     let indices = (0..n).map(proc_macro2::Literal::usize_unsuffixed);
-    let (currents, velocities) = (&arrays.currents, &arrays.velocities);
     match bank {
         FilterBank::DisturbanceObserver => {
-            let velocity_inputs = indices.clone().map(|i| quote!(#velocities[#i]));
+            let velocity_inputs = indices.clone().map(|i| quote!(velocities[#i]));
             indices
-                .map(|i| quote!(#currents[#i]))
+                .map(|i| quote!(currents[#i]))
                 .chain(velocity_inputs)
                 .collect()
         }
         FilterBank::EstimatorLowPass => indices.map(|i| quote!(model_input[#i])).collect(),
-    }
-}
-
-/// Where the torque estimator's input signals come from: arrays of length `DOF`.
-pub struct EstimatorSignals {
-    /// Joint velocities `q̇[k]`.
-    pub velocities: TokenStream,
-    /// Motor currents `I[k]`.
-    pub currents: TokenStream,
-    /// `q̇[k−1]` (a state).
-    pub previous_velocities: TokenStream,
-    /// `I[k−1]` (a state).
-    pub previous_currents: TokenStream,
-}
-
-/// The array expression `[q̈̃_0, …]`, `q̈̃_i = (q̇_i[k] − q̇_i[k−1])/Ts` (module docs).
-pub fn emit_acceleration(
-    n_joints: usize,
-    sample_time: f64,
-    signals: &EstimatorSignals,
-    float: Float,
-) -> TokenStream {
-    let (velocities, previous) = (&signals.velocities, &signals.previous_velocities);
-    let rate = crate::emit::float_literal(1.0 / sample_time, float);
-    let elements = (0..n_joints)
-        .map(proc_macro2::Literal::usize_unsuffixed)
-        .map(|i| quote!((#velocities[#i] - #previous[#i]) * #rate));
-    quote!([#(#elements),*])
-}
-
-/// `K_tn (I[k] + I[k−1])/2` of joint `index`: the motor torque over the periods `q̈̃` spans.
-pub fn emit_mean_motor_torque(
-    arm: &Manipulator,
-    index: usize,
-    signals: &EstimatorSignals,
-    float: Float,
-) -> TokenStream {
-    let (currents, previous) = (&signals.currents, &signals.previous_currents);
-    let i = proc_macro2::Literal::usize_unsuffixed(index);
-    let half_constant = 0.5 * arm.joints[index].motor.nominal_torque_constant;
-    super::acceleration::scaled(
-        half_constant,
-        quote!((#currents[#i] + #previous[#i])),
-        float,
-    )
-}
-
-/// The statements that store `q̇[k]` and `I[k]` for the next sample.
-pub fn emit_signal_update(signals: &EstimatorSignals) -> TokenStream {
-    let EstimatorSignals {
-        velocities,
-        currents,
-        previous_velocities,
-        previous_currents,
-    } = signals;
-    quote! {
-        #previous_velocities = *#velocities;
-        #previous_currents = *#currents;
     }
 }
 
@@ -229,7 +159,6 @@ pub fn emit_bank_step(
     system: &DiscreteSystem,
     bank: FilterBank,
     state_place: &TokenStream,
-    inputs: &BankInputs,
     output: &str,
     float: Float,
     count: &mut OperationCount,
@@ -239,7 +168,7 @@ pub fn emit_bank_step(
     let step = emit_step(
         system,
         state_place,
-        &bank_inputs(bank, n, inputs),
+        &bank_inputs(bank, n),
         &outputs,
         float,
         count,

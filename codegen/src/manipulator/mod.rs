@@ -102,7 +102,7 @@ pub fn emit(
     } else {
         acceleration::emit_joint_measurement(options.float)
     };
-    let hybrid_controller = control::emit_controllers(model, arm, source_map, options)?;
+    let hybrid_controller = control::emit_controllers(arm, source_map, options)?;
     let sample_time = crate::emit::float_literal(model.sample_time, options.float);
     let sample_time_doc = format!(
         " Control period in seconds ({} s) the observers and controllers were designed for: \

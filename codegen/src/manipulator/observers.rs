@@ -29,10 +29,7 @@ use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::joint_filters::{
-    BankInputs, EstimatorSignals, FilterBank, emit_acceleration, emit_bank_step,
-    emit_mean_motor_torque, emit_signal_update, located_discrete_bank,
-};
+use super::joint_filters::{FilterBank, emit_bank_step, located_discrete_bank};
 use crate::Float;
 use crate::emit::{OperationCount, float_type};
 
@@ -75,14 +72,6 @@ fn bank(
     )
 }
 
-/// The step's inputs: the `currents` and `velocities` parameters.
-fn parameter_inputs() -> BankInputs {
-    BankInputs {
-        currents: quote!(currents),
-        velocities: quote!(velocities),
-    }
-}
-
 fn disturbance_observer(
     model: &Model,
     arm: &Manipulator,
@@ -103,7 +92,6 @@ fn disturbance_observer(
         &system,
         FilterBank::DisturbanceObserver,
         &quote!(self.state),
-        &parameter_inputs(),
         "estimate",
         float,
         &mut OperationCount::default(),
@@ -166,24 +154,26 @@ fn torque_estimator(
         &filter,
         FilterBank::EstimatorLowPass,
         &quote!(self.filter_state),
-        &parameter_inputs(),
         "external_torque",
         float,
         &mut count,
     );
-    let signals = EstimatorSignals {
-        velocities: quote!(velocities),
-        currents: quote!(currents),
-        previous_velocities: quote!(self.previous_velocities),
-        previous_currents: quote!(self.previous_currents),
-    };
-    let accelerations = emit_acceleration(arm.joints.len(), model.sample_time, &signals, float);
-    let model_inputs = (0..arm.joints.len()).map(|index| {
-        let i = proc_macro2::Literal::usize_unsuffixed(index);
-        let torque = emit_mean_motor_torque(arm, index, &signals, float);
+    let rate = crate::emit::float_literal(1.0 / model.sample_time, float);
+    let indices: Vec<proc_macro2::Literal> = (0..arm.joints.len())
+        .map(proc_macro2::Literal::usize_unsuffixed)
+        .collect();
+    let accelerations = indices
+        .iter()
+        .map(|i| quote!((velocities[#i] - self.previous_velocities[#i]) * #rate));
+    let model_inputs = arm.joints.iter().zip(&indices).map(|(joint, i)| {
+        // K_tn (I[k] + I[k−1])/2: the motor torque over the periods q̈̃ spans.
+        let torque = super::acceleration::scaled(
+            0.5 * joint.motor.nominal_torque_constant,
+            quote!((currents[#i] + self.previous_currents[#i])),
+            float,
+        );
         quote!(#torque - model[#i] - friction[#i])
     });
-    let signal_update = emit_signal_update(&signals);
     let zero = crate::emit::float_literal(0.0, float);
     Ok(quote! {
         /// One sample of the torque estimator.
@@ -237,13 +227,14 @@ fn torque_estimator(
                 velocities: &[#float_type; DOF],
                 currents: &[#float_type; DOF],
             ) -> TorqueEstimate {
-                let acceleration = #accelerations;
+                let acceleration = [#(#accelerations),*];
                 // τ̂_int + M_ii q̈̃ is the inverse dynamics at q̈̃.
                 let model = inverse_dynamics(positions, velocities, &acceleration);
                 let friction = friction_torque(velocities);
                 let model_input = [#(#model_inputs),*];
                 #filter_step
-                #signal_update
+                self.previous_velocities = *velocities;
+                self.previous_currents = *currents;
                 TorqueEstimate { external_torque: #external_torques, acceleration }
             }
         }

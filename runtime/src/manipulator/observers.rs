@@ -47,10 +47,12 @@
 //! 0.06 N·m with differenced velocities and peaks at 1.1 N·m with exact ones (3.4–3.6 N·m
 //! in the paper's form). The acceleration is not taken as the second difference of the
 //! positions, which would pair exactly with either sensor, because in single precision that
-//! divides the rounding of an absolute angle by `Ts²`. With `τ_ext` the load the environment puts on the
-//! joint (`M q̈ + C q̇ + g + τ_f + τ_ext = K_t I`), `τ̂_ext → τ_ext` when the model is exact: for
-//! a wrench `F_env` that the environment exerts on the tool, `τ_ext = −Jᵀ F_env = Jᵀ F_robot`
-//! where `F_robot` is the force the robot exerts on the environment.
+//! divides the rounding of an absolute angle by `Ts²`.
+//!
+//! With `τ_ext` the load the environment puts on the joint (`M q̈ + C q̇ + g + τ_f + τ_ext =
+//! K_t I`), `τ̂_ext → τ_ext` when the model is exact: for a wrench `F_env` that the environment
+//! exerts on the tool, `τ_ext = −Jᵀ F_env = Jᵀ F_robot` where `F_robot` is the force the robot
+//! exerts on the environment.
 
 use nalgebra::DVector;
 use plantc_dsl::ir::{Discretization, JointObserver};
@@ -133,8 +135,6 @@ pub struct TorqueEstimate {
     pub external_torque: DVector<f64>,
     /// Acceleration over the last periods `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, rad/s² (m/s²).
     pub acceleration: DVector<f64>,
-    /// Interactive torque `τ̂_int` evaluated with `q̈̃`, N·m (N).
-    pub interactive_torque: DVector<f64>,
 }
 
 /// The estimator's low-pass `Q` (module docs, step 4).
@@ -167,6 +167,11 @@ impl LowPass {
             previous_output: 0.0,
             previous_input: 0.0,
         }
+    }
+
+    fn reset(&mut self) {
+        self.previous_output = 0.0;
+        self.previous_input = 0.0;
     }
 
     fn step(&mut self, input: f64) -> f64 {
@@ -238,16 +243,12 @@ impl TorqueEstimator {
         TorqueEstimate {
             external_torque,
             acceleration,
-            interactive_torque,
         }
     }
 
     /// Zero every state.
     pub fn reset(&mut self) {
-        for filter in &mut self.filters {
-            filter.previous_output = 0.0;
-            filter.previous_input = 0.0;
-        }
+        self.filters.iter_mut().for_each(LowPass::reset);
         self.previous_velocities.fill(0.0);
         self.previous_currents.fill(0.0);
     }

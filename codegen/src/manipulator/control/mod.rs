@@ -6,9 +6,9 @@
 //! disturbance observer and the torque estimator it needs), its source map and the emit
 //! options. Out: `TASK_ROWS`, `TASK_JACOBIAN_ROWS`, `Measurement`, `Reference`,
 //! `ControlOutput` and `Controller` (`const fn new()`, `reset()`, one `step()` per control
-//! period), or nothing for a model without a force controller. The generated code calls the
-//! generated dynamics functions `mass_matrix`, `interactive_torque`, `friction_torque`,
-//! `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` by name; it is `no_std`,
+//! period), or nothing for a model without a force controller. The generated code runs the
+//! generated `DisturbanceObserver` and `TorqueEstimator` ([`super::observers`]) and calls the
+//! generated `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` by name; it is `no_std`,
 //! allocation-free, `unsafe`-free and panic-free (constant indices, or loops over `DOF` and
 //! `TASK_ROWS` indexing arrays of exactly those lengths; the only division by a runtime value
 //! is guarded, see [`linear_algebra`]).
@@ -20,11 +20,8 @@
 //! Per joint `i` with nominal `J_n`, `K_tn`, current limit `I_max`; at sample `k`:
 //!
 //! ```text
-//! τ̂_dis   = DOB(I, q̇)                                   (super::joint_filters, bandwidths g_dob)
-//! q̈̃      = (q̇[k] − q̇[k−1])/Ts                           (torque estimator, MATH.md §3)
-//! v_i     = K_tn (I_i[k] + I_i[k−1])/2 − interactive_torque(q, q̇, q̈̃)_i − M_ii(q) q̈̃_i − f_i(q̇_i)
-//! τ̂_ext   = Q v                                          (Q: low-pass g/(s + g) without delay,
-//!                                                         super::joint_filters)
+//! τ̂_dis   = DisturbanceObserver::step(I, q̇)              (super::observers)
+//! τ̂_ext   = TorqueEstimator::step(q, q̇, I)                (super::observers, MATH.md §3)
 //! J_t     = rows TASK_JACOBIAN_ROWS of tool_jacobian(q)   (force ∪ position axes, x y z rx ry rz)
 //! G       = J_t J_tᵀ + λ² 1                              (λ: singularity_damping)
 //! F̂       = G⁻¹ J_t τ̂_ext  = J#ᵀ τ̂_ext,  J# = J_tᵀ G⁻¹   (force the tool exerts, task rows)
@@ -56,25 +53,13 @@ pub(crate) mod test_arms;
 #[cfg(test)]
 mod tests;
 
-use plantc_dsl::ir::{ForceController, Manipulator, Model, TaskAxis};
+use plantc_dsl::ir::{ForceController, Manipulator, TaskAxis};
 use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use super::joint_filters::{
-    BankInputs, EstimatorSignals, FilterBank, emit_acceleration, emit_bank_step,
-    emit_mean_motor_torque, emit_signal_update, located_discrete_bank,
-};
 use crate::EmitOptions;
-use crate::emit::{OperationCount, float_literal, float_type};
-
-/// The state field of `Controller` that holds `bank`'s states.
-fn state_field(bank: FilterBank) -> proc_macro2::Ident {
-    crate::emit::ident::fixed(match bank {
-        FilterBank::DisturbanceObserver => "disturbance_observer_state",
-        FilterBank::EstimatorLowPass => "torque_estimator_state",
-    })
-}
+use crate::emit::{float_literal, float_type};
 
 /// How one task row is controlled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -150,11 +135,11 @@ fn internal_error(message: &str, source_map: &SourceMap) -> Vec<Diagnostic> {
 /// Emits the controller items for `arm` (nothing without a force controller).
 ///
 /// Errors: force axes the arm cannot act along ([`feasibility`], a user error located at the
-/// force controller); an observer coefficient that is not finite (absurd bandwidth × sample
-/// time, located at the observer); a force controller without its observers (an internal
-/// error: the front end rejects it).
+/// force controller); a force controller without its observers (an internal error: the front
+/// end rejects it). The `Controller` runs the generated `DisturbanceObserver` and
+/// `TorqueEstimator` ([`super::observers`]), whose own emission reports non-finite
+/// coefficients.
 pub fn emit_controllers(
-    model: &Model,
     arm: &Manipulator,
     source_map: &SourceMap,
     options: &EmitOptions,
@@ -162,86 +147,17 @@ pub fn emit_controllers(
     let Some(gains) = &arm.force else {
         return Ok(TokenStream::new());
     };
-    let (Some(disturbance), Some(reaction)) =
-        (&arm.observers.disturbance, &arm.observers.reaction_torque)
-    else {
+    if arm.observers.disturbance.is_none() || arm.observers.reaction_torque.is_none() {
         return Err(internal_error(
             "the force controller reached code generation without its disturbance observer \
              and torque estimator",
             source_map,
         ));
-    };
+    }
     feasibility::check_force_axes(arm, source_map)?;
-    let discretized = |observer, bank, path: &str| {
-        located_discrete_bank(
-            arm,
-            observer,
-            bank,
-            model.sample_time,
-            model.discretization,
-            source_map,
-            path,
-        )
-    };
-    let disturbance_bank = discretized(
-        disturbance,
-        FilterBank::DisturbanceObserver,
-        "observer.disturbance.bandwidth",
-    )?;
-    let estimator_bank = discretized(
-        reaction,
-        FilterBank::EstimatorLowPass,
-        "observer.reaction_torque.bandwidth",
-    )?;
     let float = options.float;
     let f = float_type(float);
     let zero = float_literal(0.0, float);
-    let mut count = OperationCount::default();
-    let state_place = |bank| {
-        let field = state_field(bank);
-        quote!(self.#field)
-    };
-    let measurement_inputs = BankInputs {
-        currents: quote!(measurement.currents),
-        velocities: quote!(measurement.velocities),
-    };
-    let (disturbance_step, disturbance_array) = emit_bank_step(
-        &disturbance_bank,
-        FilterBank::DisturbanceObserver,
-        &state_place(FilterBank::DisturbanceObserver),
-        &measurement_inputs,
-        "disturbance",
-        float,
-        &mut count,
-    );
-    let (estimator_step, external_torque_array) = emit_bank_step(
-        &estimator_bank,
-        FilterBank::EstimatorLowPass,
-        &state_place(FilterBank::EstimatorLowPass),
-        &measurement_inputs,
-        "external_torque",
-        float,
-        &mut count,
-    );
-    let signals = EstimatorSignals {
-        velocities: quote!(velocities),
-        currents: quote!(currents),
-        previous_velocities: quote!(self.previous_velocities),
-        previous_currents: quote!(self.previous_currents),
-    };
-    let acceleration_estimate_array =
-        emit_acceleration(arm.joints.len(), model.sample_time, &signals, float);
-    let model_inputs = (0..arm.joints.len()).map(|index| {
-        let i = Literal::usize_unsuffixed(index);
-        let motor_torque = emit_mean_motor_torque(arm, index, &signals, float);
-        quote! {
-            #motor_torque
-                - interactive[#i]
-                - mass[#i][#i] * acceleration_estimate[#i]
-                - friction[#i]
-        }
-    });
-    let signal_update = emit_signal_update(&signals);
     let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
         let i = Literal::usize_unsuffixed(index);
         let torque_constant = joint.motor.nominal_torque_constant;
@@ -351,8 +267,6 @@ pub fn emit_controllers(
         crate::emit::human_number(gains.singularity_damping),
     ));
     let helpers = linear_algebra::emit_linear_algebra(float, needs_rotation);
-    let disturbance_field = state_field(FilterBank::DisturbanceObserver);
-    let estimator_field = state_field(FilterBank::EstimatorLowPass);
     Ok(quote! {
         #task_rows_doc
         pub const TASK_ROWS: usize = #n_rows;
@@ -400,8 +314,6 @@ pub fn emit_controllers(
             /// The torque estimator's acceleration over the last periods
             /// `q̈̃ = (q̇[k] − q̇[k−1])/Ts`, rad/s² (m/s²).
             pub acceleration_estimate: [#f; DOF],
-            /// Interactive torque `τ̂_int` evaluated with `q̈̃`, N·m (N).
-            pub interactive_torque: [#f; DOF],
             /// Joint acceleration reference `q̈_ref` handed to the joints, rad/s² (m/s²).
             pub acceleration_reference: [#f; DOF],
             /// Reaction-force estimate `F̂` on the task rows (order of `TASK_JACOBIAN_ROWS`),
@@ -417,10 +329,8 @@ pub fn emit_controllers(
         /// Every observer state is zero after `new` and `reset`.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct Controller {
-            #disturbance_field: [#f; DOF],
-            previous_velocities: [#f; DOF],
-            previous_currents: [#f; DOF],
-            #estimator_field: [#f; DOF],
+            disturbance_observer: DisturbanceObserver,
+            torque_estimator: TorqueEstimator,
         }
 
         impl Default for Controller {
@@ -433,10 +343,8 @@ pub fn emit_controllers(
             /// Every observer state zero.
             pub const fn new() -> Self {
                 Controller {
-                    #disturbance_field: [#zero; DOF],
-                    previous_velocities: [#zero; DOF],
-                    previous_currents: [#zero; DOF],
-                    #estimator_field: [#zero; DOF],
+                    disturbance_observer: DisturbanceObserver::new(),
+                    torque_estimator: TorqueEstimator::new(),
                 }
             }
 
@@ -452,16 +360,9 @@ pub fn emit_controllers(
                 let velocities = &measurement.velocities;
                 let currents = &measurement.currents;
                 #reference_unused
-                #disturbance_step
-                let disturbance = #disturbance_array;
-                let acceleration_estimate = #acceleration_estimate_array;
-                let interactive = interactive_torque(positions, velocities, &acceleration_estimate);
-                let mass = mass_matrix(positions);
-                let friction = friction_torque(velocities);
-                let model_input = [#(#model_inputs),*];
-                #estimator_step
-                #signal_update
-                let external_torque = #external_torque_array;
+                let disturbance = self.disturbance_observer.step(currents, velocities);
+                let TorqueEstimate { external_torque, acceleration: acceleration_estimate } =
+                    self.torque_estimator.step(positions, velocities, currents);
                 let jacobian = tool_jacobian(positions);
                 let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];
                 let damped = Self::ldl_factor(&Self::shifted_gram(&task_jacobian, #damping_squared));
@@ -493,7 +394,6 @@ pub fn emit_controllers(
                     disturbance,
                     external_torque,
                     acceleration_estimate,
-                    interactive_torque: interactive,
                     acceleration_reference,
                     force_estimate,
                     near_singular: near_singular || damped.is_none(),

@@ -1,7 +1,7 @@
 //! Unit tests of the controller emission: shape of the emitted items, safety properties of the
 //! generated text, the task rows, bad input, and snapshots of the emitted source.
 
-use plantc_dsl::ir::{Plant, TaskAxis};
+use plantc_dsl::ir::{Model, Plant, TaskAxis};
 
 use super::test_arms::{
     THREE_DOF_DIRECT_DRIVE, compile_model, two_link_arm, two_link_arm_with_force_axes,
@@ -21,7 +21,7 @@ fn emitted_source(model: &Model, source_map: &SourceMap, float: Float) -> String
     let Plant::Manipulator(arm) = &model.plant else {
         panic!("manipulator");
     };
-    let tokens = emit_controllers(model, arm, source_map, &options(float)).expect("emits");
+    let tokens = emit_controllers(arm, source_map, &options(float)).expect("emits");
     crate::emit::format_items(tokens).expect("the emitted tokens parse as Rust items")
 }
 
@@ -64,10 +64,8 @@ fn two_link_arm_emits_a_panic_free_controller_calling_the_dynamics_by_name() {
         "measurement: &Measurement,",
         "reference: &Reference,",
         ") -> ControlOutput {",
-        "interactive_torque(",
-        "&acceleration_estimate,",
-        "mass_matrix(positions)",
-        "friction_torque(velocities)",
+        "self.disturbance_observer.step(currents, velocities)",
+        ".step(positions, velocities, currents)",
         "tool_jacobian(positions)",
         "tool_jacobian_dot_qd(positions, velocities)",
         "tool_pose(positions)",
@@ -116,7 +114,7 @@ fn model_without_force_controller_emits_nothing() {
         panic!("manipulator");
     };
     assert!(arm.force.is_none());
-    let tokens = emit_controllers(&model, arm, &source_map, &options(Float::F64)).expect("emits");
+    let tokens = emit_controllers(arm, &source_map, &options(Float::F64)).expect("emits");
     assert!(tokens.is_empty());
 }
 
@@ -126,7 +124,7 @@ fn force_axis_out_of_the_plane_is_rejected_at_the_force_controller() {
     let Plant::Manipulator(arm) = &model.plant else {
         panic!("manipulator");
     };
-    let errors = emit_controllers(&model, arm, &source_map, &options(Float::F64))
+    let errors = emit_controllers(arm, &source_map, &options(Float::F64))
         .expect_err("a planar arm cannot push along z");
     assert_eq!(errors.len(), 1);
     assert_eq!(errors[0].code, plantc_dsl::codes::FORCE_AXES_UNREACHABLE);
@@ -153,7 +151,7 @@ fn force_controller_without_its_observers_is_an_internal_error_not_a_panic() {
     };
     arm.observers.reaction_torque = None;
     let arm = arm.clone();
-    let errors = emit_controllers(&model, &arm, &source_map, &options(Float::F64))
+    let errors = emit_controllers(&arm, &source_map, &options(Float::F64))
         .expect_err("the front end would have rejected this");
     assert_eq!(errors[0].code, crate::assemble::INTERNAL_ERROR);
 }
@@ -171,8 +169,8 @@ fn absurd_observer_bandwidth_is_a_located_error_not_a_panic() {
         .expect("observer")
         .bandwidth = vec![1e200, 1e200];
     let arm = arm.clone();
-    let errors =
-        emit_controllers(&model, &arm, &source_map, &options(Float::F64)).expect_err("not finite");
+    let errors = crate::manipulator::emit(&model, &arm, &source_map, &options(Float::F64))
+        .expect_err("not finite");
     assert_eq!(errors[0].code, plantc_dsl::codes::NOT_FINITE);
     assert_eq!(
         errors[0].primary.span,
