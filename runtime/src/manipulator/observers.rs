@@ -26,7 +26,8 @@
 //! 1. Acceleration over the last periods, `q̈̃[k] = (q̇[k] − q̇[k−1])/Ts` (`q̇[−1] = 0`).
 //! 2. Mean current of the same periods, `Ī[k] = (I[k] + I[k−1])/2` (`I[−1] = 0`).
 //! 3. Model input `v_i = K_tn Ī_i − τ̂_int,i − M_ii(q[k]) q̈̃_i − f_i(q̇_i[k])` with the interactive
-//!    torque `τ̂_int = interactive_torque(q[k], q̇[k], q̈̃[k])`.
+//!    torque `τ̂_int = interactive_torque(q[k], q̇[k], q̈̃[k])`; since `τ̂_int,i + M_ii q̈̃_i` is the
+//!    inverse dynamics `(M q̈̃ + C q̇ + g)_i`, one Newton–Euler pass computes it.
 //! 4. Low-pass `Q` with unit DC gain and no delay, `τ̂_ext[k] = Φ τ̂_ext[k−1] + b₀ v[k] + b₁ v[k−1]`:
 //!    ZOH `Φ = e^{−gTs}`, `b₀ = 1 − Φ`, `b₁ = 0` (the step-invariant `g/(s + g)` applied to
 //!    `v[k]` as the value over the period that ends at `k`); Tustin
@@ -225,17 +226,13 @@ impl TorqueEstimator {
         let acceleration = DVector::from_fn(n_joints, |joint_idx, _| {
             (velocities[joint_idx] - self.previous_velocities[joint_idx]) / self.sample_time
         });
-        let interactive_torque =
-            arm.interactive_torque(positions, velocities, acceleration.as_slice());
-        let mass_matrix = arm.mass_matrix(positions);
+        let model = arm.inverse_dynamics(positions, velocities, acceleration.as_slice());
         let friction = arm.friction_torque(velocities);
         let external_torque = DVector::from_fn(n_joints, |joint_idx, _| {
             let (_, nominal_torque_constant) = nominal(arm, joint_idx);
             let mean_current = 0.5 * (currents[joint_idx] + self.previous_currents[joint_idx]);
-            let model_input = nominal_torque_constant * mean_current
-                - interactive_torque[joint_idx]
-                - mass_matrix[(joint_idx, joint_idx)] * acceleration[joint_idx]
-                - friction[joint_idx];
+            let model_input =
+                nominal_torque_constant * mean_current - model[joint_idx] - friction[joint_idx];
             self.filters[joint_idx].step(model_input)
         });
         self.previous_velocities.copy_from_slice(velocities);
