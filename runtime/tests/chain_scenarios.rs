@@ -95,18 +95,22 @@ fn every_chain_scenario_stays_within_its_regression_bounds() {
                 "{} {name}: non-finite trace value",
                 model.name
             );
-            // The current never exceeds the actuator's limit.
-            let peak = outcome
-                .trace
-                .column("current")
-                .expect("current")
-                .iter()
-                .fold(0.0f64, |m, i| m.max(i.abs()));
-            assert!(
-                peak <= chain.actuator.current_limit,
-                "{} {name}: {peak} A",
-                model.name
-            );
+            // `rigid-motion` sizes its reference so that the command stays below about 30 %
+            // of the current limit (the flowing current is clamped by construction, so only
+            // the command can tell).
+            if name == "rigid-motion" {
+                let peak = outcome
+                    .trace
+                    .column("current_command")
+                    .expect("current_command")
+                    .iter()
+                    .fold(0.0f64, |m, i| m.max(i.abs()));
+                assert!(
+                    peak <= 0.35 * chain.actuator.current_limit,
+                    "{} {name}: commanded {peak} A",
+                    model.name
+                );
+            }
             let plotted = outcome.plots.iter().flat_map(|plot| plot.series.iter());
             for series in plotted {
                 assert!(
