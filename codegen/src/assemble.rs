@@ -275,10 +275,6 @@ mod tests {
             !module_mode.lib_rs.contains("//!"),
             "inner doc in module mode"
         );
-        if let Ok(directory) = std::env::var("PLANTC_DUMP_GENERATED") {
-            let _ = std::fs::write(format!("{directory}/lib.rs"), &crate_mode.lib_rs);
-            let _ = std::fs::write(format!("{directory}/README.md"), &crate_mode.readme);
-        }
     }
 
     #[test]

@@ -607,11 +607,3 @@ pub fn describe(value: &Value) -> String {
         Value::Invalid => "an invalid value".to_owned(),
     }
 }
-
-/// The dimension of a scalar value, if it is one.
-pub fn dimension_of(value: &Value) -> Option<Dimension> {
-    match value {
-        Value::Scalar(quantity) => Some(quantity.dimension),
-        _ => None,
-    }
-}

@@ -242,11 +242,6 @@ impl DormandPrince {
         }
     }
 
-    /// The options this integrator was built with.
-    pub fn options(&self) -> &AdaptiveOptions {
-        &self.options
-    }
-
     /// Integrates `state` from `start` to `end` (`end ≥ start`), stopping exactly at `end`.
     pub fn integrate(
         &mut self,

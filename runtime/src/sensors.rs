@@ -115,11 +115,6 @@ impl AxisSensors {
         }
     }
 
-    /// The sensor model.
-    pub fn model(&self) -> &SensorModel {
-        &self.model
-    }
-
     /// Samples the axis.
     pub fn measure(&mut self, position: f64, velocity: f64, current: f64) -> AxisMeasurement {
         let measured_position = match self.model.encoder_resolution {

@@ -60,31 +60,6 @@ pub fn snake_case(name: &str) -> String {
     legalize(words(name).join("_"), "m_")
 }
 
-/// The CamelCase identifier text for `name` (`three-inertia` → `ThreeInertia`).
-pub fn camel_case(name: &str) -> String {
-    let joined: String = words(name)
-        .iter()
-        .map(|word| {
-            let mut characters = word.chars();
-            match characters.next() {
-                Some(first) => first.to_ascii_uppercase().to_string() + characters.as_str(),
-                None => String::new(),
-            }
-        })
-        .collect();
-    legalize(joined, "M")
-}
-
-/// `name` as a snake_case [`Ident`].
-pub fn sanitize_snake(name: &str) -> Ident {
-    Ident::new(&snake_case(name), Span::call_site())
-}
-
-/// `name` as a CamelCase [`Ident`].
-pub fn sanitize_camel(name: &str) -> Ident {
-    Ident::new(&camel_case(name), Span::call_site())
-}
-
 /// An identifier chosen by plantc itself (already legal), e.g. `state`.
 pub fn fixed(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
@@ -95,12 +70,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn model_names_become_snake_and_camel_identifiers() {
+    fn model_names_become_snake_identifiers() {
         assert_eq!(snake_case("three-inertia"), "three_inertia");
-        assert_eq!(camel_case("three-inertia"), "ThreeInertia");
         assert_eq!(snake_case("TwoLinkArm"), "two_link_arm");
         assert_eq!(snake_case("m1"), "m1");
-        assert_eq!(camel_case("m1"), "M1");
     }
 
     #[test]
@@ -109,11 +82,9 @@ mod tests {
         assert_eq!(snake_case("type"), "type_");
         assert_eq!(snake_case("gen"), "gen_");
         assert_eq!(snake_case("--"), "m_");
-        assert_eq!(camel_case("self"), "Self_");
         for name in ["2dof", "type", "--", "a b", "é"] {
             // Ident::new panics on an illegal identifier, so constructing proves legality.
-            let _ = sanitize_snake(name);
-            let _ = sanitize_camel(name);
+            let _ = fixed(&snake_case(name));
         }
     }
 }

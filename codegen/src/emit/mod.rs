@@ -6,8 +6,8 @@
 //! * A float literal round-trips exactly: it is the shortest decimal that parses back to the
 //!   same `f64` (or, in single precision, the same `f32` after rounding the `f64` once), and it
 //!   always carries an `_f64`/`_f32` suffix so no literal depends on type inference.
-//! * Every identifier built from a model name goes through [`ident::sanitize_snake`] or
-//!   [`ident::sanitize_camel`].
+//! * A name taken from the model (the crate's package name) goes through
+//!   [`ident::snake_case`], which makes it a legal identifier.
 //! * Operation counts are computed from the same [`LinearCombination`]s that produce the
 //!   tokens, so the count printed by `plantc inspect` is the count of the emitted code.
 

@@ -121,11 +121,6 @@ impl RecursivePositionObserver {
         Ok(RecursivePositionObserver { block })
     }
 
-    /// The discrete block (for inspection and tests).
-    pub fn block(&self) -> &DiscreteSystem {
-        &self.block
-    }
-
     /// `θ̂[k]` from `(θ_m[k], τ̂_reac[k])`, then advances.
     pub fn step(&mut self, rotor_position: f64, reaction_torque: f64) -> DVector<f64> {
         self.block

@@ -79,11 +79,6 @@ impl ChainSimulation {
         self.state.copy_from(state);
     }
 
-    /// Simulated time, s.
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
     /// Holds `current_command` (saturated) for one period; returns the current that flowed.
     pub fn advance(&mut self, current_command: f64) -> Result<f64, IntegrationError> {
         let current = self.plant.saturate(current_command);

@@ -98,21 +98,6 @@ impl FirstOrderBlock {
     pub fn reset(&mut self) {
         self.state = 0.0;
     }
-
-    /// The current state `x[k]`.
-    pub fn state(&self) -> f64 {
-        self.state
-    }
-
-    /// Overwrite the state (used to start an observer in steady state).
-    pub fn set_state(&mut self, state: f64) {
-        self.state = state;
-    }
-
-    /// The discrete transition `Φ`.
-    pub fn transition(&self) -> f64 {
-        self.transition
-    }
 }
 
 #[cfg(test)]

@@ -234,12 +234,6 @@ impl Arm {
         })
     }
 
-    /// Joint efforts `Jᵀ F` produced by a wrench `[force; moment]` acting on the robot at
-    /// the tool frame origin.
-    pub fn tool_wrench_torque(&self, q: &[f64], wrench: &Vector6<f64>) -> DVector<f64> {
-        self.tool_jacobian(q).transpose() * wrench
-    }
-
     /// `q̈ = M⁻¹(τ − C q̇ − g − τ_f + Jᵀ F_ext)` with `tau` the motor efforts and
     /// `external_wrench` the wrench on the robot at the tool origin.
     pub fn forward_dynamics(

@@ -163,11 +163,6 @@ impl Arm {
         self.gravity
     }
 
-    /// Index of the link the tool is fixed to.
-    pub fn tool_link(&self) -> usize {
-        self.tool_link
-    }
-
     /// The joint's motion relative to its frame at `q = 0`: a rotation for a revolute
     /// joint, the identity for a prismatic one.
     fn joint_motion_rotation(&self, joint_idx: usize, position: f64) -> Matrix3<f64> {

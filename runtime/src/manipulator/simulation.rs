@@ -186,11 +186,6 @@ impl<'a> ArmSimulation<'a> {
         self.plant.applied_joint_torque.copy_from_slice(torque);
     }
 
-    /// Simulated time, s.
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
     /// True joint positions.
     pub fn positions(&self) -> Vec<f64> {
         self.state
