@@ -5,7 +5,7 @@
 //!
 //! * `task_rows_times(J_t, v) = J_t v` (`TASK_ROWS × DOF` times `DOF`),
 //! * `task_rows_transpose_times(J_t, w) = J_tᵀ w`,
-//! * `shifted_gram(J_t, s) = J_t J_tᵀ + s 1` (`TASK_ROWS × TASK_ROWS`),
+//! * `gram(J_t) = J_t J_tᵀ` (`TASK_ROWS × TASK_ROWS`) and `shifted(A, s) = A + s 1`,
 //! * `ldl_factor(A)`: `A = L D Lᵀ` with unit lower-triangular `L` and diagonal `D`, or `None`
 //!   when a pivot `d_j` is not strictly positive (or NaN),
 //! * `ldl_solve(L, D, b) = A⁻¹ b` by forward substitution, division by `D` and back
@@ -90,12 +90,9 @@ pub fn emit_linear_algebra(float: Float, with_orientation_error: bool) -> TokenS
                 product
             }
 
-            /// `J_t J_tᵀ + shift · 1`.
+            /// `J_t J_tᵀ`.
             #[allow(clippy::needless_range_loop)]
-            fn shifted_gram(
-                task_jacobian: &[[#f; DOF]; TASK_ROWS],
-                shift: #f,
-            ) -> [[#f; TASK_ROWS]; TASK_ROWS] {
+            fn gram(task_jacobian: &[[#f; DOF]; TASK_ROWS]) -> [[#f; TASK_ROWS]; TASK_ROWS] {
                 let mut gram = [[#zero; TASK_ROWS]; TASK_ROWS];
                 for row in 0..TASK_ROWS {
                     for column in 0..TASK_ROWS {
@@ -105,9 +102,21 @@ pub fn emit_linear_algebra(float: Float, with_orientation_error: bool) -> TokenS
                         }
                         gram[row][column] = sum;
                     }
-                    gram[row][row] += shift;
                 }
                 gram
+            }
+
+            /// `matrix + shift · 1`.
+            fn shifted(
+                mut matrix: [[#f; TASK_ROWS]; TASK_ROWS],
+                shift: #f,
+            ) -> [[#f; TASK_ROWS]; TASK_ROWS] {
+                for (index, row) in matrix.iter_mut().enumerate() {
+                    if let Some(diagonal) = row.get_mut(index) {
+                        *diagonal += shift;
+                    }
+                }
+                matrix
             }
 
             /// `A = L D Lᵀ` (unit lower-triangular `L`, diagonal `D`), or `None` when a pivot

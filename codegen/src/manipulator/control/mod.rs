@@ -365,10 +365,10 @@ pub fn emit_controllers(
                     self.torque_estimator.step(positions, velocities, currents);
                 let jacobian = tool_jacobian(positions);
                 let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];
-                let damped = Self::ldl_factor(&Self::shifted_gram(&task_jacobian, #damping_squared));
+                let gram = Self::gram(&task_jacobian);
+                let damped = Self::ldl_factor(&Self::shifted(gram, #damping_squared));
                 let near_singular =
-                    Self::ldl_factor(&Self::shifted_gram(&task_jacobian, #negative_damping_squared))
-                        .is_none();
+                    Self::ldl_factor(&Self::shifted(gram, #negative_damping_squared)).is_none();
                 let force_estimate = match &damped {
                     Some((lower, diagonal)) => Self::ldl_solve(
                         lower,
