@@ -284,10 +284,9 @@ fn two_link_full_sweeps_with_realistic_sensors_recover_gravity_and_friction() {
             serde_json::to_string(summary).expect("json")
         );
         assert!(figure(summary, "fit_span") > MIN_CHECKED_FIT_SPAN);
-        assert!(
-            figure(summary, "gravity_amplitude_relative_error") < 0.02,
-            "{name}: {summary:?}"
-        );
+        // The shared checks, gravity amplitude included (the reduced runs of
+        // `run_every_scenario` sweep too little of a revolute joint to reach them).
+        check_constant_velocity(&model, name, summary, true);
         assert!(
             figure(summary, "friction_relative_error") < 0.02,
             "{name}: {summary:?}"
