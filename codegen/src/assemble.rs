@@ -293,7 +293,7 @@ mod tests {
     }
 
     #[test]
-    fn operation_counts_cover_every_step_and_the_controller_sums_them() {
+    fn operation_counts_cover_every_step() {
         let counts =
             operation_counts(&three_inertia_model(), &SourceMap::default()).expect("counts");
         let names: Vec<&str> = counts.iter().map(|entry| entry.function.as_str()).collect();
@@ -308,18 +308,8 @@ mod tests {
                 "Controller::step"
             ]
         );
-        let flops = |name: &str| {
-            counts
-                .iter()
-                .find(|entry| entry.function == name)
-                .map_or(0, |e| e.count.flops())
-        };
-        let observers = flops("DisturbanceObserver::step")
-            + flops("ReactionTorqueObserver::step")
-            + flops("PositionObserver::step")
-            + flops("ModelObserver::step");
-        assert!(flops("Controller::step") > observers);
         // The DOB is one state: output x − gJω (1 mul, 1 add), update a·x + b1·i + b2·ω (3 mul, 2 add).
-        assert_eq!(flops("DisturbanceObserver::step"), 7);
+        // (How the controller's count relates to its parts: `codegen/tests/chain_models.rs`.)
+        assert_eq!(counts[0].count.flops(), 7);
     }
 }

@@ -79,14 +79,33 @@ fn the_three_inertia_loop_costs_what_its_parts_cost() {
         .iter()
         .find(|entry| entry.function == "PositionObserver::step")
         .expect("position");
-    // 7 states, 2 inputs, 3 outputs. Φ is lower triangular (28 entries at most) and exact
-    // zeros are skipped, so the recursive observer costs well under a dense 7 × 7 update.
+    // 7 states, 2 inputs, 3 outputs. Φ is lower triangular (28 entries at most), exact zeros
+    // are skipped and C, D are ±1, so the update costs at most 28 + 14 multiplications
+    // (measured 41); a dense Φ would cost 49 + 14.
     assert!(
-        position.count.multiplications < 49 + 14 + 21,
+        position.count.multiplications <= 28 + 14,
         "{:?}",
         position.count
     );
-    assert!(controller.count.flops() < 400, "{:?}", controller.count);
+    // The controller is its observers plus the PID law (error, filtered derivative, three
+    // gains, saturation, anti-windup: measured 14 flops); an observer emitted twice or a
+    // dense realisation would show here.
+    let observers: usize = [
+        "DisturbanceObserver::step",
+        "ReactionTorqueObserver::step",
+        "PositionObserver::step",
+        "ModelObserver::step",
+    ]
+    .iter()
+    .map(|name| {
+        counts
+            .iter()
+            .find(|entry| entry.function == *name)
+            .map_or(0, |entry| entry.count.flops())
+    })
+    .sum();
+    let law = controller.count.flops() - observers;
+    assert!((1..=20).contains(&law), "PID law {law} flops");
     assert_eq!(controller.count.divisions, 0, "no division at run time");
 }
 

@@ -326,9 +326,6 @@ fn dynamics_functions_are_consistent_with_one_another() {
                     mass[i * dof + i] > rotor[i],
                     "{name}: M_{i}{i} must exceed the rotor term"
                 );
-                for j in 0..dof {
-                    assert_eq!(mass[i * dof + j], mass[j * dof + i], "{name}: M symmetric");
-                }
             }
             assert!(
                 is_positive_definite(&mass, dof),

@@ -259,31 +259,48 @@ fn compare_position_observers(variants: Vec<(Model, Chain, ChainDesign)>) {
 
 #[test]
 fn tustin_keeps_the_dc_gain_of_every_filter() {
-    // At DC a Tustin block equals its continuous filter: DOB and RTOB pass k_to i (k̂_t i)
-    // with a static disturbance estimate of zero for a motor at rest.
+    // At DC a Tustin block equals its continuous filter: the DOB passes k_to i, the RTOB
+    // k̂_t i − f̂ (its third input is the friction torque), and a motor at rest contributes no
+    // velocity term to either.
+    let dc_gains = |system: &plantc_codegen::discretize::DiscreteSystem| {
+        let identity = DMatrix::<f64>::identity(system.phi.nrows(), system.phi.nrows());
+        let inverse = (identity - &system.phi)
+            .try_inverse()
+            .expect("no pole at 1");
+        &system.c * inverse * &system.gamma + &system.d
+    };
+    let mut checked = 0;
     for (_, _, derived) in tustin_models() {
+        let mut blocks = Vec::new();
         if let Some(block) = &derived.disturbance {
-            let system = &block.system;
-            let identity = DMatrix::<f64>::identity(system.phi.nrows(), system.phi.nrows());
-            let inverse = (identity - &system.phi)
-                .try_inverse()
-                .expect("no pole at 1");
-            let dc = &system.c * inverse * &system.gamma + &system.d;
-            let relative =
-                (dc[(0, 0)] - block.nominal_torque_constant).abs() / block.nominal_torque_constant;
-            assert!(
-                relative < 1e-12,
-                "DC gain from current {} vs k_to {}",
-                dc[(0, 0)],
-                block.nominal_torque_constant
-            );
-            assert!(
-                dc[(0, 1)].abs() < 1e-12 * block.bandwidth * block.nominal_inertia,
-                "DC gain from velocity {}",
-                dc[(0, 1)]
-            );
+            let scale = block.bandwidth * block.nominal_inertia;
+            blocks.push((
+                dc_gains(&block.system),
+                vec![block.nominal_torque_constant, 0.0],
+                scale,
+            ));
+        }
+        if let Some(block) = &derived.reaction_torque {
+            let scale = block.bandwidth * block.inertia;
+            blocks.push((
+                dc_gains(&block.system),
+                vec![block.torque_constant, 0.0, -1.0],
+                scale,
+            ));
+        }
+        for (dc, expected, velocity_scale) in blocks {
+            for (input, want) in expected.iter().enumerate() {
+                let tolerance = 1e-12 * want.abs().max(velocity_scale);
+                assert!(
+                    (dc[(0, input)] - want).abs() <= tolerance,
+                    "DC gain from input {input}: {} vs {want}",
+                    dc[(0, input)]
+                );
+            }
+            checked += 1;
         }
     }
+    assert!(checked >= 2, "both filters of at least one model checked");
 }
 
 #[test]

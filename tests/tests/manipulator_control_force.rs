@@ -180,22 +180,18 @@ fn run_reference(file: &str, scenario: &str, realistic_sensors: bool) -> (f64, f
     )
 }
 
-/// Bounds asserted for one run.
-struct Bounds {
-    /// Lowest accepted correlation of estimated and true contact force.
-    correlation: f64,
-    /// Highest accepted RMS estimation error after the transient, ÷ the commanded amplitude.
-    estimate_rms_relative: f64,
-}
+/// Lowest accepted correlation of estimated and true contact force.
+const CORRELATION_TARGET: f64 = 0.99;
+/// Highest accepted RMS estimation error after the transient, ÷ the commanded amplitude.
+const ESTIMATE_RMS_TARGET: f64 = 0.03;
 
-fn check(
-    file: &str,
-    profile: force::Profile,
-    scenario: &str,
-    duration: f64,
-    realistic_sensors: bool,
-    bounds: &Bounds,
-) {
+/// Runs the generated controller and the runtime's reference in the scenario of `profile` and
+/// asserts the targets.
+fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
+    let (scenario, duration) = match profile {
+        force::Profile::Step => ("force-step", force::STEP_DEFAULT_DURATION),
+        force::Profile::Sine => ("force-sine", force::SINE_DEFAULT_DURATION),
+    };
     let generated = run_generated(file, profile, duration, realistic_sensors);
     let (reference_correlation, reference_rms) = run_reference(file, scenario, realistic_sensors);
     println!(
@@ -212,21 +208,21 @@ fn check(
         100.0 * reference_rms
     );
     assert!(
-        generated.correlation >= bounds.correlation,
+        generated.correlation >= CORRELATION_TARGET,
         "{file} {scenario}: {generated:?}"
     );
     assert!(
-        generated.estimate_rms_relative <= bounds.estimate_rms_relative,
+        generated.estimate_rms_relative <= ESTIMATE_RMS_TARGET,
         "{file} {scenario}: {generated:?}"
     );
-    // The force loop holds the commanded 10 N at the end (the step ends on it, the sine
-    // passes near its mean).
-    assert!(
-        (generated.final_true_force + force::FORCE_LEVEL).abs() < 0.05 * force::FORCE_LEVEL
-            || profile == force::Profile::Sine,
-        "{file} {scenario}: final force {}",
-        generated.final_true_force
-    );
+    if profile == force::Profile::Step {
+        // The force loop holds the commanded 10 N at the end of the step.
+        assert!(
+            (generated.final_true_force + force::FORCE_LEVEL).abs() < 0.05 * force::FORCE_LEVEL,
+            "{file} {scenario}: final force {}",
+            generated.final_true_force
+        );
+    }
     assert_eq!(
         generated.near_singular_samples, 0,
         "the working pose is regular"
@@ -236,76 +232,35 @@ fn check(
     assert!((generated.estimate_rms_relative - reference_rms).abs() < 1e-6);
 }
 
-/// The targets, asserted by every run below.
-const TARGETS: Bounds = Bounds {
-    correlation: 0.99,
-    estimate_rms_relative: 0.03,
-};
-
 /// Step, realistic sensors. Measured (seed 7): correlation 0.9976, RMS error 0.25 %.
 #[test]
 fn two_link_arm_force_step_with_the_generated_controller() {
-    check(
-        "two-link-arm.plant",
-        force::Profile::Step,
-        "force-step",
-        force::STEP_DEFAULT_DURATION,
-        true,
-        &TARGETS,
-    );
+    check("two-link-arm.plant", force::Profile::Step, true);
 }
 
 /// Sine, realistic sensors. Measured: correlation 0.9994, RMS error 2.47 % of the 5 N
 /// amplitude, of which about 2.2 % is the estimator's lag (`ω/(g√2)` at 1 Hz and 200 rad/s).
 #[test]
 fn two_link_arm_force_sine_with_the_generated_controller() {
-    check(
-        "two-link-arm.plant",
-        force::Profile::Sine,
-        "force-sine",
-        force::SINE_DEFAULT_DURATION,
-        true,
-        &TARGETS,
-    );
+    check("two-link-arm.plant", force::Profile::Sine, true);
 }
 
 /// Sine, ideal sensors. Measured: correlation 0.9994, RMS error 2.40 %.
 #[test]
 fn two_link_arm_force_sine_with_ideal_sensors_meets_the_targets() {
-    check(
-        "two-link-arm.plant",
-        force::Profile::Sine,
-        "force-sine",
-        force::SINE_DEFAULT_DURATION,
-        false,
-        &TARGETS,
-    );
+    check("two-link-arm.plant", force::Profile::Sine, false);
 }
 
 /// Step on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9977,
 /// RMS error 0.60 %.
 #[test]
 fn three_dof_direct_drive_force_step_with_the_generated_controller() {
-    check(
-        "three-dof-direct-drive.plant",
-        force::Profile::Step,
-        "force-step",
-        force::STEP_DEFAULT_DURATION,
-        true,
-        &TARGETS,
-    );
+    check("three-dof-direct-drive.plant", force::Profile::Step, true);
 }
 
 /// Sine on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9992,
 /// RMS error 2.76 %.
 #[test]
 fn three_dof_direct_drive_force_sine_with_the_generated_controller() {
-    check(
-        "three-dof-direct-drive.plant",
-        force::Profile::Sine,
-        "force-sine",
-        force::SINE_DEFAULT_DURATION,
-        true,
-        &TARGETS,
-    );
+    check("three-dof-direct-drive.plant", force::Profile::Sine, true);
 }

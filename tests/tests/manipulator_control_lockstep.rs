@@ -1,9 +1,10 @@
 //! Lockstep of the generated hybrid force/position `Controller` against the runtime's reference
 //! controller (`plantc_runtime::manipulator::control::HybridForceController`): both get the
 //! same seeded random measurement and reference sequence and must agree, sample by sample, on
-//! every output (current references, disturbance and external-torque estimates, acceleration
-//! estimate, interactive torque, joint acceleration reference, force estimate) to 1e-9
-//! relative, and exactly on the singularity flag.
+//! every output the two share (current references, disturbance and external-torque
+//! estimates, the estimator's acceleration, force estimate) to 1e-9 relative, and exactly on
+//! the singularity flag. The joint acceleration reference is checked only through the current
+//! references it produces (the runtime does not expose it).
 //!
 //! "Relative" is taken per output component against `max(|reference value|, 1e-3 · the
 //! largest |value| that component takes over the run)`, so that a component passing through

@@ -192,7 +192,6 @@ pub fn build_and_inspect(root: &Path, corpus: &[GeneratedModel]) -> LinkReport {
             }
         }
     }
-    assert_eq!(report.fixtures_checked, fixtures.len());
     assert_eq!(
         report.fixtures_checked, 5,
         "every deliberate panic was built and checked"
