@@ -140,10 +140,7 @@ fn run_generated(
             .advance(&DVector::from_vec(output.current_reference))
             .expect("the closed loop stays finite");
     }
-    let amplitude = match profile {
-        force::Profile::Step => force::FORCE_LEVEL,
-        force::Profile::Sine => force::SINE_AMPLITUDE,
-    };
+    let amplitude = profile.amplitude();
     ForceFigures {
         correlation: correlation(&estimates, &truths),
         estimate_rms_relative: rms_error(&steady_estimates, &steady_truths) / amplitude,

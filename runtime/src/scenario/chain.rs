@@ -10,7 +10,7 @@
 //!   `ω_s = min(`[`RIGID_SERVO_BANDWIDTH`]`, J_m / (4 J_tot Ts))`. Collocated PD on a passive
 //!   chain is stable for any positive gains in continuous time; sampled, the velocity gain
 //!   `2 ω_s J_tot` acts on the rotor alone at high frequency, and `2 ω_s J_tot Ts / J_m` must
-//!   stay well below 2 (here ≤ 0.5; three-inertia: `ω_s` = 2.95 rad/s, two-inertia: 20 rad/s).
+//!   stay well below 2 (here ≤ 0.5; three-inertia: `ω_s` = 3.13 rad/s, two-inertia: 20 rad/s).
 //!   (DOB-based control with the model's `J_mo = J_m` is not used: the DOB-compensated rigid
 //!   plant is `J_mo (s + g) / (s² (J_tot s + g J_mo))`, whose pole `−g J_mo/J_tot` is
 //!   −1.2 rad/s for three-inertia, too slow for any useful servo.) The largest acceleration
@@ -36,7 +36,7 @@ use plantc_dsl::ir::{self, Model};
 
 use super::{Outcome, PlotSpec, RunOptions, ScenarioError, ScenarioInfo};
 use crate::chain::controller::ChainController;
-use crate::chain::metrics::{error_statistics, step_response};
+use crate::chain::metrics::{error_statistics, rms, step_response};
 use crate::chain::plant::ChainPlant;
 use crate::chain::run::{ChainRunOptions, CommandLaw, PeriodView, run_chain};
 use crate::chain::simulation::DEFAULT_INTEGRATOR;
@@ -216,8 +216,7 @@ struct RigidMotionLaw {
 
 impl RigidMotionLaw {
     fn new(model: &Model, chain: &ir::Chain) -> Self {
-        let total_inertia =
-            chain.actuator.inertia + chain.masses.iter().map(|mass| mass.inertia).sum::<f64>();
+        let total_inertia = plantc_dsl::facts::total_inertia(chain);
         let bandwidth = RIGID_SERVO_BANDWIDTH
             .min(chain.actuator.inertia / (4.0 * total_inertia * model.sample_time));
         let torque_constant = chain.actuator.torque_constant;
@@ -337,10 +336,9 @@ fn summarize(chain: &ir::Chain, trace: &Trace, pid_target: Option<usize>) -> Sum
         }
     }
     if let Some(truth) = trace.column("tau_reac_true") {
-        let zeros = vec![0.0; truth.len()];
         summary.insert(
             "tau_reac_true_rms_nm".into(),
-            error_statistics(&time, &truth, &zeros, ESTIMATION_TRANSIENT).0,
+            rms(&time, &truth, ESTIMATION_TRANSIENT),
         );
     }
     if let Some(target) = pid_target {

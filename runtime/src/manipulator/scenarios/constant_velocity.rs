@@ -28,7 +28,7 @@ use plantc_dsl::ir::{JointKind, Manipulator, Model};
 use super::{joint_units, numerical_failure, report_progress, trace_with_columns};
 use crate::friction::friction_torque;
 use crate::manipulator::Arm;
-use crate::manipulator::analysis::{fit_sinusoid_with_offset, max_abs_error, rms_error};
+use crate::manipulator::analysis::{fit_sinusoid_with_offset, max_abs_error, rms, rms_error};
 use crate::manipulator::control::{JointAccelerationController, JointReference};
 use crate::manipulator::simulation::ArmSimulation;
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError};
@@ -282,10 +282,7 @@ pub fn run(
             "disturbance_rms_error_vs_prediction".into(),
             rms_error(&fit_estimates, &fit_predictions),
         );
-        summary.insert(
-            "velocity_rms_error".into(),
-            rms_error(&fit_velocity_errors, &vec![0.0; fit_velocity_errors.len()]),
-        );
+        summary.insert("velocity_rms_error".into(), rms(&fit_velocity_errors));
     }
     insert_fit(
         &mut summary,

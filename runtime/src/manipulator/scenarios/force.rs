@@ -80,6 +80,17 @@ pub enum Profile {
     Sine,
 }
 
+impl Profile {
+    /// The commanded amplitude the error figures are relative to, N: the step height or the
+    /// sine amplitude.
+    pub fn amplitude(self) -> f64 {
+        match self {
+            Profile::Step => FORCE_LEVEL,
+            Profile::Sine => SINE_AMPLITUDE,
+        }
+    }
+}
+
 /// Start of the sinusoidal part, s.
 const SINE_START: f64 = START_TIME + SINE_RAMP;
 
@@ -415,10 +426,7 @@ fn summarise(
     };
     let (steady_estimates, steady_truths, steady_commands) =
         (pick(estimates), pick(truths), pick(commands));
-    let amplitude = match profile {
-        Profile::Step => FORCE_LEVEL,
-        Profile::Sine => SINE_AMPLITUDE,
-    };
+    let amplitude = profile.amplitude();
     let mut summary = Summary::new();
     summary.insert("wall_stiffness".into(), wall.stiffness);
     summary.insert("wall_damping".into(), wall.damping);
