@@ -119,14 +119,7 @@ pub fn operation_counts(
             .into_iter()
             .map(|(function, count)| FunctionOperationCount {
                 function: function.to_owned(),
-                count: crate::emit::OperationCount {
-                    additions: count.add,
-                    multiplications: count.mul,
-                    divisions: count.div,
-                    comparisons: 0,
-                    sines_cosines: count.sin_cos,
-                    square_roots: count.sqrt,
-                },
+                count,
             })
             .collect()),
     }

@@ -147,12 +147,12 @@ fn check_against(name: &str, arm: &Manipulator, reference: &[(&str, usize)]) {
             .expect("function counted");
         println!(
             "{name} {function}: {} flops ({count:?}), Pinocchio {published}",
-            count.total()
+            count.flops()
         );
         assert!(
-            count.total() < *published,
+            count.flops() < *published,
             "{name} {function}: {} ≥ {published}",
-            count.total()
+            count.flops()
         );
     }
 }
@@ -190,13 +190,13 @@ fn operation_counts_grow_gently_with_the_number_of_joints() {
         let counts = operation_counts(&arm);
         println!("{name} ({n} DOF):");
         for (function, count) in &counts {
-            println!("    {function:22} {:6}  {count:?}", count.total());
+            println!("    {function:22} {:6}  {count:?}", count.flops());
         }
         let total = |wanted: &str| {
             counts
                 .iter()
                 .find(|(function, _)| *function == wanted)
-                .map_or(0, |(_, count)| count.total())
+                .map_or(0, |(_, count)| count.flops())
         };
         assert!(
             total("inverse_dynamics") <= 450 * n,
@@ -260,7 +260,7 @@ fn coriolis_matrix_uses_the_cheaper_derivation() {
         let prepared = PreparedArm::new(&arm);
         let cost = |method| {
             let derived = derive_coriolis(&prepared, method);
-            count_operations(&derived.arena, &derived.outputs).total()
+            count_operations(&derived.arena, &derived.outputs).flops()
         };
         let (differentiation, recursion) = (
             cost(CoriolisMethod::Differentiation),
@@ -269,7 +269,7 @@ fn coriolis_matrix_uses_the_cheaper_derivation() {
         let emitted = operation_counts(&arm)
             .into_iter()
             .find(|(function, _)| *function == "coriolis_matrix")
-            .map_or(usize::MAX, |(_, count)| count.total());
+            .map_or(usize::MAX, |(_, count)| count.flops());
         println!(
             "{name}: differentiation {differentiation}, recursion {recursion}, emitted {emitted}"
         );

@@ -2,10 +2,10 @@
 //! order, the interpreter, differentiation, operation counts and dead-code-free emission.
 
 use plantc_codegen::Float;
+use plantc_codegen::emit::OperationCount;
 use plantc_codegen::symbolic::arena::{snapped_cos, snapped_sin};
 use plantc_codegen::symbolic::{
-    Arena, Differentiator, ExprId, Inputs, Node, OpCount, Symbol, count_operations, emit_body,
-    evaluate,
+    Arena, Differentiator, ExprId, Inputs, Node, Symbol, count_operations, emit_body, evaluate,
 };
 
 fn q(arena: &mut Arena, index: usize) -> ExprId {
@@ -222,17 +222,17 @@ fn operation_counts_cover_each_shared_node_once() {
     let count = count_operations(&arena, &[quotient, shared]);
     assert_eq!(
         count,
-        OpCount {
-            mul: 2,
-            add: 2,
-            div: 1,
-            sin_cos: 2,
-            sqrt: 0
+        OperationCount {
+            multiplications: 2,
+            additions: 2,
+            divisions: 1,
+            sines_cosines: 2,
+            ..OperationCount::default()
         }
     );
-    assert_eq!(count.total(), 7);
+    assert_eq!(count.flops(), 7);
     let with_unused = count_operations(&arena, &[quotient, unused]);
-    assert_eq!(with_unused.mul, 3);
+    assert_eq!(with_unused.multiplications, 3);
 }
 
 #[test]

@@ -171,7 +171,7 @@ pub fn derive(arm: &PreparedArm, function: DynamicsFunction) -> SymbolicFunction
             let by_differentiation = derive_coriolis(arm, CoriolisMethod::Differentiation);
             let by_recursion = derive_coriolis(arm, CoriolisMethod::Recursion);
             let cost = |derived: &SymbolicFunction| {
-                count_operations(&derived.arena, &derived.outputs).total()
+                count_operations(&derived.arena, &derived.outputs).flops()
             };
             return if cost(&by_recursion) < cost(&by_differentiation) {
                 by_recursion

@@ -49,8 +49,9 @@ use quote::quote;
 pub use functions::{CoriolisMethod, DynamicsFunction, SymbolicFunction, derive, derive_coriolis};
 pub use prepared::PreparedArm;
 
+use crate::emit::OperationCount;
 use crate::emit::float_type;
-use crate::symbolic::{InputVector, Node, OpCount, count_operations, emit_body, reachable};
+use crate::symbolic::{InputVector, Node, count_operations, emit_body, reachable};
 use crate::{EmitOptions, Float};
 use friction::emit_friction;
 
@@ -165,7 +166,7 @@ fn has_non_finite_constant(derived: &SymbolicFunction) -> bool {
 
 /// Operation counts of every generated dynamics function, in emission order (friction, a few
 /// operations per joint, is not a DAG function and is left out).
-pub fn operation_counts(arm: &Manipulator) -> Vec<(&'static str, OpCount)> {
+pub fn operation_counts(arm: &Manipulator) -> Vec<(&'static str, OperationCount)> {
     let prepared = PreparedArm::new(arm);
     DynamicsFunction::ALL
         .iter()

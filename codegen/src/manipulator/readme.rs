@@ -21,11 +21,11 @@ pub fn sections(model: &Model, arm: &Manipulator, crate_name: &str) -> String {
         let _ = writeln!(
             out,
             "- `{function}`: {} flops ({} additions, {} multiplications, {} divisions, {} sin/cos)",
-            count.total(),
-            count.add,
-            count.mul,
-            count.div,
-            count.sin_cos
+            count.flops(),
+            count.additions,
+            count.multiplications,
+            count.divisions,
+            count.sines_cosines
         );
     }
     out

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! derivation code --Arena::add/mul/sin...--> hash-consed DAG (simplified on construction)
-//!     --count_operations--> OpCount        --evaluate--> numbers (tests, cross-checks)
+//!     --count_operations--> OperationCount        --evaluate--> numbers (tests, cross-checks)
 //!     --emit_body--> `let` bindings in topological order, dead-code free
 //!     --Differentiator--> partial derivatives in the same DAG
 //! ```
@@ -19,7 +19,7 @@ pub mod evaluate;
 pub mod vector;
 
 pub use arena::{Arena, ExprId, InputVector, Node, Symbol};
-pub use count::{OpCount, count_operations, reachable};
+pub use count::{count_operations, reachable};
 pub use derivative::Differentiator;
 pub use emit::{EmittedBody, emit_body};
 pub use evaluate::{Inputs, evaluate, evaluate_all};
