@@ -167,11 +167,11 @@ fn interpreter_evaluates_in_topological_order() {
     let (x, y) = (q(&mut arena, 0), q(&mut arena, 1));
     let sin = arena.sin(x);
     let product = arena.mul(sin, y);
-    let root = arena.sqrt(y);
-    let quotient = arena.div(product, root);
+    let cosine = arena.cos(y);
+    let quotient = arena.div(product, cosine);
     let result = arena.sub(quotient, x);
     let (a, b) = (0.7f64, 2.5f64);
-    let expected = a.sin() * b / b.sqrt() - a;
+    let expected = a.sin() * b / b.cos() - a;
     assert_eq!(value(&arena, result, &[a, b]), expected);
 }
 
@@ -179,21 +179,21 @@ fn interpreter_evaluates_in_topological_order() {
 fn derivatives_follow_the_rules_and_share_nodes() {
     let mut arena = Arena::new();
     let (x, y) = (q(&mut arena, 0), q(&mut arena, 1));
-    // f = sin(x)·y / (x² + 1) + √y
+    // f = sin(x)·y / (x² + 1) + cos y
     let sin = arena.sin(x);
     let numerator = arena.mul(sin, y);
     let square = arena.mul(x, x);
     let one = arena.one();
     let denominator = arena.add(one, square);
     let quotient = arena.div(numerator, denominator);
-    let root = arena.sqrt(y);
-    let f = arena.add(quotient, root);
+    let cosine = arena.cos(y);
+    let f = arena.add(quotient, cosine);
     let df_dx = Differentiator::new(Symbol::position(0)).derivative(&mut arena, f);
     let df_dy = Differentiator::new(Symbol::position(1)).derivative(&mut arena, f);
     let (a, b) = (0.4f64, 1.7f64);
     let d = a * a + 1.0;
     let expected_dx = (a.cos() * b * d - a.sin() * b * 2.0 * a) / (d * d);
-    let expected_dy = a.sin() / d + 0.5 / b.sqrt();
+    let expected_dy = a.sin() / d - b.sin();
     assert!((value(&arena, df_dx, &[a, b]) - expected_dx).abs() < 1e-14);
     assert!((value(&arena, df_dy, &[a, b]) - expected_dy).abs() < 1e-14);
     let cos = arena.cos(x);

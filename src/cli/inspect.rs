@@ -96,7 +96,6 @@ fn operation_counts(loaded: &Loaded) -> Option<Value> {
                         "divisions": count.divisions,
                         "comparisons": count.comparisons,
                         "sines_cosines": count.sines_cosines,
-                        "square_roots": count.square_roots,
                         "flops": count.flops(),
                     })
                 })

@@ -170,19 +170,13 @@ pub struct OperationCount {
     pub comparisons: usize,
     /// Sines and cosines (manipulator joint angles; chains need none).
     pub sines_cosines: usize,
-    /// Square roots.
-    pub square_roots: usize,
 }
 
 impl OperationCount {
-    /// Additions, multiplications, divisions, sines, cosines and square roots together, the
+    /// Additions, multiplications, divisions, sines and cosines together, the
     /// figure published tools report as flops (comparisons are not counted).
     pub fn flops(&self) -> usize {
-        self.additions
-            + self.multiplications
-            + self.divisions
-            + self.sines_cosines
-            + self.square_roots
+        self.additions + self.multiplications + self.divisions + self.sines_cosines
     }
 }
 
@@ -195,7 +189,6 @@ impl Add for OperationCount {
             divisions: self.divisions + other.divisions,
             comparisons: self.comparisons + other.comparisons,
             sines_cosines: self.sines_cosines + other.sines_cosines,
-            square_roots: self.square_roots + other.square_roots,
         }
     }
 }

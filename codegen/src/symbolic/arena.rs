@@ -110,8 +110,6 @@ pub enum Node {
     Sin(ExprId),
     /// `cos a`.
     Cos(ExprId),
-    /// `√a`.
-    Sqrt(ExprId),
 }
 
 impl Node {
@@ -122,7 +120,7 @@ impl Node {
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
                 (Some(a), Some(b))
             }
-            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sqrt(a) => (Some(a), None),
+            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) => (Some(a), None),
         };
         first.into_iter().chain(second)
     }
@@ -439,14 +437,6 @@ impl Arena {
         match self.constant_value(a) {
             Some(angle) => self.constant(snapped_cos(angle)),
             None => self.intern(Node::Cos(a)),
-        }
-    }
-
-    /// `√a`.
-    pub fn sqrt(&mut self, a: ExprId) -> ExprId {
-        match self.constant_value(a) {
-            Some(value) if value >= 0.0 => self.constant(value.sqrt()),
-            _ => self.intern(Node::Sqrt(a)),
         }
     }
 

@@ -40,7 +40,6 @@ pub fn count_operations(arena: &Arena, outputs: &[ExprId]) -> OperationCount {
             Node::Mul(..) => count.multiplications += 1,
             Node::Div(..) => count.divisions += 1,
             Node::Sin(_) | Node::Cos(_) => count.sines_cosines += 1,
-            Node::Sqrt(_) => count.square_roots += 1,
         }
     }
     count

@@ -119,12 +119,6 @@ impl Differentiator {
                 let product = arena.mul(da, sin);
                 arena.neg(product)
             }
-            Node::Sqrt(a) => {
-                let da = self.of(arena, a);
-                let two = arena.constant(2.0);
-                let twice_root = arena.mul(two, id);
-                arena.div(da, twice_root)
-            }
         }
     }
 }

@@ -9,8 +9,7 @@
 //! Sines and cosines of the same argument come from one call
 //! `let (sin_x, cos_x) = sin_cos(x);` (`sin_cos_f32` in single precision), placed where the
 //! first of the two is needed; the caller puts a function of that name in scope (the
-//! manipulator emitter embeds `sin_cos_support.rs`, which needs only `core`). A square root is
-//! emitted as `.sqrt()`, which needs `std`; no derivation in plantc produces one today.
+//! manipulator emitter embeds `sin_cos_support.rs`, which needs only `core`).
 //!
 //! Names: `sin_q{i}` / `cos_q{i}` for the sine and cosine of a joint position (so a reader
 //! sees that each is computed once), `sin_t{k}` / `cos_t{k}` for other arguments, `t{k}` for
@@ -118,10 +117,6 @@ pub fn emit_body(arena: &Arena, outputs: &[ExprId], float: Float) -> EmittedBody
             }
             // Handled above, together with the partner of the same argument.
             Node::Sin(_) | Node::Cos(_) => continue,
-            Node::Sqrt(a) => {
-                let a = operand(a);
-                quote!(#a.sqrt())
-            }
         };
         let name = Ident::new(&format!("t{temporary_count}"), Span::call_site());
         temporary_count += 1;

@@ -45,7 +45,6 @@ pub fn evaluate_all(arena: &Arena, inputs: Inputs<'_>) -> Vec<f64> {
             Node::Neg(a) => -value_of(a),
             Node::Sin(a) => value_of(a).sin(),
             Node::Cos(a) => value_of(a).cos(),
-            Node::Sqrt(a) => value_of(a).sqrt(),
         };
         values.push(value);
     }
