@@ -39,7 +39,7 @@ pub mod manipulator;
 pub mod realize;
 pub mod symbolic;
 
-pub use assemble::{Generated, generate, operation_counts, warnings};
+pub use assemble::{Generated, generate, operation_counts};
 
 use plantc_dsl::ir::{Model, Plant};
 use plantc_dsl::{Diagnostic, SourceMap};

@@ -1,4 +1,5 @@
-//! The README section of a generated chain crate: every constant and where it comes from.
+//! The README sections of a generated chain crate: how to call it, every constant and where it
+//! comes from, and the cost of every `step`.
 //!
 //! In: a [`ChainDesign`] and its model. Out: Markdown listing, block by block, the model
 //! parameters used (by their parameter path), the derivation, and every coefficient that the
@@ -9,6 +10,7 @@ use std::fmt::Write as _;
 use nalgebra::DMatrix;
 use plantc_dsl::ir::{Chain, ModelObserverMethod};
 
+use super::FunctionOperationCount;
 use super::design::{ChainDesign, observer_path};
 
 fn matrix_lines(out: &mut String, name: &str, matrix: &DMatrix<f64>) {
@@ -29,8 +31,65 @@ fn block(out: &mut String, title: &str, parameters: &[(String, f64, &str)], deri
     let _ = writeln!(out, "\nDerivation: {derivation}\n");
 }
 
+/// "How to call it", the provenance section and "Operations per call".
+pub fn sections(
+    design: &ChainDesign,
+    chain: &Chain,
+    counts: &[FunctionOperationCount],
+    crate_name: &str,
+) -> String {
+    let mut out = String::from("## How to call it\n\n");
+    if design.pid.is_some() {
+        let _ = write!(
+            out,
+            "Call `step` once per `SAMPLE_TIME` ({} s), with the measurements of that sample:\n\n\
+             ```rust,ignore\n\
+             let mut controller = {crate_name}::Controller::new();\n\
+             // every period:\n\
+             let measurement = {crate_name}::Measurement {{ current, motor_position, motor_velocity }};\n\
+             let output = controller.step(&measurement, reference);\n\
+             drive.set_current(output.current_ref);\n\
+             ```\n\n\
+             The observers can also be used on their own: ",
+            design.sample_time
+        );
+    } else {
+        let _ = write!(
+            out,
+            "Call each observer's `step` once per `SAMPLE_TIME` ({} s), with the measurements \
+             of that sample: ",
+            design.sample_time
+        );
+    }
+    let _ = write!(
+        out,
+        "`DisturbanceObserver::step(current, motor_velocity)`, \
+         `ReactionTorqueObserver::step(current, motor_velocity)`, \
+         `PositionObserver::step(motor_position, motor_velocity, reaction_torque)`, \
+         `ModelObserver::step(motor_position, motor_velocity, reaction_torque)` and \
+         `RigidMotionEstimator::step(reaction_torque)` (each present when the model asks for it). \
+         Units: A, rad, rad/s, N*m.\n\n\
+         ## Constants and where they come from\n\n"
+    );
+    out.push_str(&provenance(design, chain));
+    out.push_str("## Operations per call\n\n");
+    for entry in counts {
+        let _ = writeln!(
+            out,
+            "- `{}`: {} flops ({} additions, {} multiplications, {} divisions), {} comparisons",
+            entry.function,
+            entry.count.flops(),
+            entry.count.additions,
+            entry.count.multiplications,
+            entry.count.divisions,
+            entry.count.comparisons
+        );
+    }
+    out
+}
+
 /// The provenance section; see the module docs.
-pub fn provenance(design: &ChainDesign, chain: &Chain) -> String {
+fn provenance(design: &ChainDesign, chain: &Chain) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -239,4 +298,30 @@ fn write_system_with(
         let _ = writeln!(out, "    {line}");
     }
     let _ = writeln!(out, "```\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::test_models::three_inertia_model;
+    use plantc_dsl::SourceMap;
+    use plantc_dsl::ir::Plant;
+
+    #[test]
+    fn the_controller_example_appears_only_when_a_controller_is_emitted() {
+        let model = three_inertia_model();
+        let Plant::Chain(chain) = &model.plant else {
+            panic!("three-inertia is a chain");
+        };
+        let mut design =
+            crate::chain::design::design(&model, chain, &SourceMap::default()).expect("designs");
+        let counts = crate::chain::emit_design(&design, crate::Float::F64).counts;
+        let with_pid = sections(&design, chain, &counts, "three_inertia");
+        assert!(with_pid.contains("three_inertia::Controller::new()"));
+        assert!(with_pid.contains("- `Controller::step`: "));
+        design.pid = None;
+        let without = sections(&design, chain, &counts, "three_inertia");
+        assert!(!without.contains("Controller::new()"), "{without}");
+        assert!(without.contains("`DisturbanceObserver::step(current, motor_velocity)`"));
+    }
 }
