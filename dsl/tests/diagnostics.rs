@@ -86,6 +86,11 @@ fn warnings_do_not_reject_the_model() {
         )
     };
     assert_eq!(check(&force("")), [codes::UNDAMPED_FORCE_AXES]);
+    // A number among the axes is a shape error that names what was found, not a dump.
+    let numeric_axis = force("force_damping = 1 1/s;").replace("[y]", "[y, 3 m]");
+    assert_eq!(check(&numeric_axis), [codes::WRONG_SHAPE]);
+    let message = &compile(&numeric_axis).diagnostics[0].message;
+    assert_eq!(message, "`force_axes` lists axes, found a value in m");
     assert!(compile(&force("")).model.is_some());
     assert_eq!(check(&force("force_damping = 40 1/s;")), Vec::<&str>::new());
 }

@@ -157,12 +157,18 @@ fn axes(
     let mut out: Vec<(ir::TaskAxis, Span)> = Vec::new();
     for element in elements {
         let Value::Word(word) = &element.value else {
-            context.report(unknown_word(
-                &format!("{:?}", element.value),
-                element.span,
-                &TASK_AXES,
-                "task axis",
-            ));
+            context.report(
+                Diagnostic::error(
+                    codes::WRONG_SHAPE,
+                    format!(
+                        "`{name}` lists axes, found {}",
+                        crate::eval::describe(&element.value)
+                    ),
+                    element.span,
+                )
+                .with_label("not an axis")
+                .with_help("axes are x, y, z, rx, ry, rz"),
+            );
             continue;
         };
         match task_axis(word) {
