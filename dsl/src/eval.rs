@@ -253,22 +253,16 @@ impl Evaluator<'_> {
             );
             return Value::Invalid;
         }
-        let unit_quantity = match unit.map(units::evaluate_unit) {
+        let list_unit = match unit.map(units::evaluate_unit) {
             None => None,
-            Some(Ok(unit_value)) => Some((
-                Quantity {
-                    value: unit_value.scale(),
-                    dimension: unit_value.dimension,
-                },
-                unit.map_or(span, |unit| unit.span),
-            )),
+            Some(Ok(unit_value)) => Some((unit_value, unit.map_or(span, |unit| unit.span))),
             Some(Err((name, name_span))) => {
                 self.error(unknown_unit(&name, name_span));
                 return Value::Invalid;
             }
         };
         if rows > 0 {
-            if let Some((_, unit_span)) = unit_quantity {
+            if let Some((_, unit_span)) = list_unit {
                 self.error(
                     Diagnostic::error(codes::WRONG_SHAPE, "a unit after a friction table is not allowed", unit_span)
                         .with_label("unit after `]`")
@@ -317,11 +311,19 @@ impl Evaluator<'_> {
                 }
                 _ => self.value(&entry.value),
             };
-            let element = match (element, unit_quantity) {
+            let element = match (element, list_unit) {
                 (Value::Scalar(quantity), Some((unit_value, unit_span))) => {
                     if quantity.dimension.is_dimensionless() {
+                        // A plain literal takes the unit the way `30 mm` does, rounded once;
+                        // a computed element is scaled.
+                        let value = match &entry.value.kind {
+                            ExprKind::Quantity {
+                                number, unit: None, ..
+                            } => unit_value.apply_to_literal(number),
+                            _ => quantity.value * unit_value.scale(),
+                        };
                         Value::Scalar(Quantity {
-                            value: quantity.value * unit_value.value,
+                            value,
                             dimension: unit_value.dimension,
                         })
                     } else {

@@ -415,4 +415,19 @@ fn lists_with_units() {
         panic!()
     };
     assert_eq!(arm.gravity, [0.0, -9.81, 0.0]);
+    // A literal in a list takes a prefixed unit exactly like a lone `40.6 mN*m/A` (one
+    // rounding): 40.6 · 1e-3 multiplied in binary would be 0.040600000000000004.
+    let prefixed = arm_with("", "").replace(
+        "torque_constant = 1 N*m/A;",
+        "torque_constant = 40.6 mN*m/A;",
+    );
+    let listed = prefixed.replace(
+        "gravity = [0, 0, -9.81] m/s^2;",
+        "gravity = [0, 40.6, -9.81] mm/s^2;",
+    );
+    let ir::Plant::Manipulator(arm) = model(&listed).plant else {
+        panic!()
+    };
+    assert_eq!(arm.gravity[1], 0.0406);
+    assert_eq!(arm.joints[0].motor.torque_constant, 0.0406);
 }
