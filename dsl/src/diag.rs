@@ -75,6 +75,14 @@ impl Diagnostic {
         Self::new(Severity::Error, code, message, span)
     }
 
+    /// A `DUPLICATE` error: something at `span` repeats what `first` already gave; the labels
+    /// read "`verb` again here" and "first `verb` here" (`given`, `used`, `defined`).
+    pub fn duplicate(message: impl Into<String>, span: Span, first: Span, verb: &str) -> Self {
+        Self::error(crate::codes::DUPLICATE, message, span)
+            .with_label(format!("{verb} again here"))
+            .with_secondary(first, format!("first {verb} here"))
+    }
+
     /// A warning at `span`.
     pub fn warning(code: &'static str, message: impl Into<String>, span: Span) -> Self {
         Self::new(Severity::Warning, code, message, span)

@@ -125,16 +125,15 @@ impl Evaluator<'_> {
                             .iter()
                             .find(|entry| entry.name.text == binding.name.text)
                         {
-                            let diagnostic = Diagnostic::error(
-                                codes::DUPLICATE,
+                            let diagnostic = Diagnostic::duplicate(
                                 format!(
                                     "`{}` is defined twice in the same block",
                                     binding.name.text
                                 ),
                                 binding.name.span,
+                                previous.name.span,
+                                "defined",
                             )
-                            .with_label("defined again here")
-                            .with_secondary(previous.name.span, "first defined here")
                             .with_help("rename one of the constants");
                             self.diagnostics.push(diagnostic);
                         } else {

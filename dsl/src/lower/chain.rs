@@ -177,13 +177,12 @@ fn lower_masses(top: &mut Reader<'_>, actuator_name: &str, context: &mut Context
                     |index| name_spans[index],
                 );
             context.report(
-                Diagnostic::error(
-                    codes::DUPLICATE,
+                Diagnostic::duplicate(
                     format!("the name `{name}` is used twice in this chain"),
                     name_span,
+                    first,
+                    "used",
                 )
-                .with_label("used again here")
-                .with_secondary(first, "first used here")
                 .with_help("every actuator and mass needs its own name"),
             );
             continue;
@@ -222,13 +221,12 @@ fn lower_couplings(
             [word] if word.text == "uniform" => {
                 if let Some((_, first)) = uniform {
                     context.report(
-                        Diagnostic::error(
-                            codes::DUPLICATE,
+                        Diagnostic::duplicate(
                             "`coupling uniform` is given twice",
                             node.header_span,
+                            first,
+                            "given",
                         )
-                        .with_label("given again here")
-                        .with_secondary(first, "first given here")
                         .with_help("keep one uniform coupling block"),
                     );
                     continue;
@@ -286,16 +284,15 @@ fn lower_couplings(
                 let index = index_a.min(index_b);
                 if let Some((_, first)) = per_pair[index] {
                     context.report(
-                        Diagnostic::error(
-                            codes::DUPLICATE,
+                        Diagnostic::duplicate(
                             format!(
                                 "the coupling between `{}` and `{}` is given twice",
                                 a.text, b.text
                             ),
                             node.header_span,
+                            first,
+                            "given",
                         )
-                        .with_label("given again here")
-                        .with_secondary(first, "first given here")
                         .with_help("keep one block per pair"),
                     );
                     continue;
@@ -444,13 +441,12 @@ pub fn observer_blocks<'n>(
         };
         if let Some(first) = found[index] {
             context.report(
-                Diagnostic::error(
-                    codes::DUPLICATE,
+                Diagnostic::duplicate(
                     format!("`observer {}` is given twice", kind.text),
                     node.header_span,
+                    first.header_span,
+                    "given",
                 )
-                .with_label("given again here")
-                .with_secondary(first.header_span, "first given here")
                 .with_help("merge the two blocks"),
             );
             continue;
@@ -644,13 +640,12 @@ fn lower_pid(
                 if let Some(first) = pid_node {
                     let first: &Node = first;
                     context.report(
-                        Diagnostic::error(
-                            codes::DUPLICATE,
+                        Diagnostic::duplicate(
                             "`controller pid` is given twice",
                             node.header_span,
+                            first.header_span,
+                            "given",
                         )
-                        .with_label("given again here")
-                        .with_secondary(first.header_span, "first given here")
                         .with_help("a chain has one PID controller"),
                     );
                 } else {

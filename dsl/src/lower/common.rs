@@ -87,13 +87,12 @@ impl<'n> Reader<'n> {
                 .find(|other| other.name.text == property.name.text)
             {
                 context.report(
-                    Diagnostic::error(
-                        codes::DUPLICATE,
+                    Diagnostic::duplicate(
                         format!("the property `{}` is given twice", property.name.text),
                         property.name.span,
+                        first.name.span,
+                        "given",
                     )
-                    .with_label("given again here")
-                    .with_secondary(first.name.span, "first given here")
                     .with_help("remove one of them"),
                 );
             }
@@ -158,13 +157,12 @@ impl<'n> Reader<'n> {
         let blocks = self.blocks(kind);
         for extra in blocks.iter().skip(1) {
             context.report(
-                Diagnostic::error(
-                    codes::DUPLICATE,
+                Diagnostic::duplicate(
                     format!("`{kind}` is given twice"),
                     extra.header_span,
+                    blocks[0].header_span,
+                    "given",
                 )
-                .with_label("given again here")
-                .with_secondary(blocks[0].header_span, "first given here")
                 .with_help("merge the two blocks"),
             );
         }

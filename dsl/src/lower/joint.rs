@@ -98,13 +98,12 @@ pub(super) fn lower_joint(
     };
     if let Some(first) = previous.iter().find(|draft| draft.joint.name == name.text) {
         context.report(
-            Diagnostic::error(
-                codes::DUPLICATE,
+            Diagnostic::duplicate(
                 format!("the joint name `{}` is used twice", name.text),
                 name.span,
+                first.header_span,
+                "used",
             )
-            .with_label("used again here")
-            .with_secondary(first.header_span, "first used here")
             .with_help("every joint needs its own name"),
         );
         return None;
@@ -451,13 +450,12 @@ fn lower_link(
     };
     if let Some(index) = links.iter().position(|link| link.name == name.text) {
         context.report(
-            Diagnostic::error(
-                codes::DUPLICATE,
+            Diagnostic::duplicate(
                 format!("the link name `{}` is used twice", name.text),
                 name.span,
+                link_spans[index],
+                "used",
             )
-            .with_label("used again here")
-            .with_secondary(link_spans[index], "first used here")
             .with_help("every link needs its own name"),
         );
         return None;

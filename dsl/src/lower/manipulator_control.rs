@@ -227,13 +227,12 @@ pub(super) fn lower_controllers(
         };
         if let Some(first) = slot {
             context.report(
-                Diagnostic::error(
-                    codes::DUPLICATE,
+                Diagnostic::duplicate(
                     "this controller is given twice",
                     node.header_span,
+                    first.header_span,
+                    "given",
                 )
-                .with_label("given again here")
-                .with_secondary(first.header_span, "first given here")
                 .with_help("merge the two blocks"),
             );
         } else {
