@@ -63,17 +63,8 @@ pub fn emit_friction(arm: &Manipulator, float: Float) -> TokenStream {
     } else {
         table_helper(float)
     };
-    let no_friction = arm.joints.iter().all(|joint| {
-        joint.friction.viscous == 0.0
-            && joint.friction.coulomb == 0.0
-            && joint.friction.table.is_none()
-    });
     // Keeps a frictionless arm's `qd` used, so that the signature is the same for every model.
-    let unused = if no_friction {
-        quote!(let _ = qd;)
-    } else {
-        TokenStream::new()
-    };
+    let unused = crate::emit::discard_unused(&["qd"], &quote!(#(#entries)*));
     quote! {
         #(#tables)*
         #helper

@@ -51,7 +51,7 @@ pub use prepared::PreparedArm;
 
 use crate::emit::OperationCount;
 use crate::emit::float_type;
-use crate::symbolic::{InputVector, Node, count_operations, emit_body, reachable};
+use crate::symbolic::{Node, count_operations, emit_body, reachable};
 use crate::{EmitOptions, Float};
 use friction::emit_friction;
 
@@ -187,27 +187,11 @@ fn emit_function(derived: &SymbolicFunction, float: Float) -> TokenStream {
     let body = emit_body(&derived.arena, &derived.outputs, float);
     let statements = &body.statements;
     let outputs = &body.outputs;
-    let used = used_inputs(derived);
-    let parameter_names = [quote!(q), quote!(qd), quote!(qdd)];
-    let vectors = [
-        InputVector::Position,
-        InputVector::Velocity,
-        InputVector::Acceleration,
-    ];
-    let mut parameters = Vec::new();
-    let mut unused = Vec::new();
-    for (parameter, vector) in parameter_names
-        .iter()
-        .zip(vectors)
-        .take(function.input_count())
-    {
-        parameters.push(quote!(#parameter: &[#float_type; DOF]));
-        if !used.contains(&vector) {
-            // A parameter the result does not depend on (e.g. `q` of a Cartesian robot's
-            // mass matrix) stays in the signature so that every model has the same API.
-            unused.push(quote!(let _ = #parameter;));
-        }
-    }
+    let parameter_names = &["q", "qd", "qdd"][..function.input_count()];
+    let parameters = parameter_names.iter().map(|name| {
+        let name = crate::emit::ident::fixed(name);
+        quote!(#name: &[#float_type; DOF])
+    });
     let dof = derived.outputs.len();
     let (return_type, result) = match function {
         DynamicsFunction::MassMatrix | DynamicsFunction::CoriolisMatrix => {
@@ -239,28 +223,20 @@ fn emit_function(derived: &SymbolicFunction, float: Float) -> TokenStream {
         }
     };
     let doc = function_doc(function);
+    let body = quote! {
+        #(#statements)*
+        #result
+    };
+    // A parameter the result does not depend on (e.g. `q` of a Cartesian robot's mass
+    // matrix) stays in the signature so that every model has the same API.
+    let unused = crate::emit::discard_unused(parameter_names, &body);
     quote! {
         #(#[doc = #doc])*
         pub fn #name(#(#parameters),*) -> #return_type {
-            #(#unused)*
-            #(#statements)*
-            #result
+            #unused
+            #body
         }
     }
-}
-
-/// Which input arrays the function's outputs read.
-fn used_inputs(derived: &SymbolicFunction) -> Vec<InputVector> {
-    let needed = reachable(&derived.arena, &derived.outputs);
-    let mut used = Vec::new();
-    for (node, needed) in derived.arena.nodes().iter().zip(needed) {
-        if let (true, Node::Symbol(symbol)) = (needed, node) {
-            if !used.contains(&symbol.vector) {
-                used.push(symbol.vector);
-            }
-        }
-    }
-    used
 }
 
 fn function_doc(function: DynamicsFunction) -> Vec<String> {
