@@ -54,7 +54,7 @@ pub fn wrapper_source(lib_rs: &str) -> Result<WrapperSource, String> {
                 if !implementation.generics.params.is_empty() {
                     return Err(format!("the impl block of `{type_name}` is generic"));
                 }
-                let type_snake = snake_case(&type_name);
+                let type_snake = plantc_codegen::emit::ident::snake_case(&type_name);
                 let trait_path = implementation.trait_.as_ref().map(|(_, path, _)| path);
                 for impl_item in &implementation.items {
                     let ImplItem::Fn(method) = impl_item else {
@@ -71,7 +71,11 @@ pub fn wrapper_source(lib_rs: &str) -> Result<WrapperSource, String> {
                             let trait_snake = path
                                 .segments
                                 .last()
-                                .map(|segment| snake_case(&segment.ident.to_string()))
+                                .map(|segment| {
+                                    plantc_codegen::emit::ident::snake_case(
+                                        &segment.ident.to_string(),
+                                    )
+                                })
                                 .unwrap_or_default();
                             (
                                 format!(
@@ -204,16 +208,4 @@ fn replace_identifier(text: &str, from: &str, to: &str) -> String {
 
 fn has_identifier(text: &str, identifier: &str) -> bool {
     replace_identifier(text, identifier, "\u{0}").contains('\u{0}')
-}
-
-/// `DisturbanceObserver` → `disturbance_observer`.
-fn snake_case(camel: &str) -> String {
-    let mut snake = String::new();
-    for (index, character) in camel.chars().enumerate() {
-        if character.is_uppercase() && index > 0 {
-            snake.push('_');
-        }
-        snake.extend(character.to_lowercase());
-    }
-    snake
 }
