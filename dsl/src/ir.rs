@@ -35,6 +35,16 @@ pub enum Discretization {
     Tustin,
 }
 
+impl Discretization {
+    /// The name for prose: `"zero-order hold"` or `"Tustin"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Discretization::Zoh => "zero-order hold",
+            Discretization::Tustin => "Tustin",
+        }
+    }
+}
+
 /// The two plant kinds the language describes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]

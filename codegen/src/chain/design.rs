@@ -359,10 +359,7 @@ pub fn design(
         sample_time: model.sample_time,
         mass_names: chain.masses.iter().map(|mass| mass.name.clone()).collect(),
         total_mass_inertia,
-        discretization_name: match model.discretization {
-            plantc_dsl::ir::Discretization::Zoh => "zero-order hold",
-            plantc_dsl::ir::Discretization::Tustin => "Tustin",
-        },
+        discretization_name: model.discretization.name(),
         disturbance,
         reaction_torque,
         rigid_motion,

@@ -87,10 +87,7 @@ fn calling(out: &mut String, model: &Model, arm: &Manipulator, crate_name: &str)
 }
 
 fn constants(out: &mut String, model: &Model, arm: &Manipulator) {
-    let method = match model.discretization {
-        plantc_dsl::ir::Discretization::Zoh => "zero-order hold",
-        plantc_dsl::ir::Discretization::Tustin => "Tustin",
-    };
+    let method = model.discretization.name();
     let _ = writeln!(
         out,
         "## Constants and where they come from\n\n\
