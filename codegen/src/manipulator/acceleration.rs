@@ -15,7 +15,7 @@
 //! With `τ̂_dis ≈ K_tn I − J_n q̈` each joint then behaves as its nominal inertia following
 //! `q̈_ref`. A joint without a current limit (`I_max = ∞`) is not clamped.
 
-use plantc_dsl::ir::Manipulator;
+use plantc_dsl::ir::{Joint, Manipulator};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
@@ -41,14 +41,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
                     + #kp * (reference.position[#i] - measurement.positions[#i]))
                 + disturbance[#i]
         };
-        let unsaturated = divided(numerator, joint.motor.nominal_torque_constant, float);
-        let limit = joint.motor.current_limit;
-        if limit.is_finite() {
-            let limit = float_literal(limit, float);
-            quote!((#unsaturated).clamp(-#limit, #limit))
-        } else {
-            unsaturated
-        }
+        current_reference(joint, numerator, float)
     });
     let has_estimator = arm.observers.reaction_torque.is_some();
     let (estimator_field, estimator_new, estimator_step, estimate_field, estimate_value) =
@@ -150,6 +143,19 @@ pub fn emit_joint_measurement(float: Float) -> TokenStream {
     }
 }
 
+/// `I_ref = clamp(torque / K_tn, ±I_max)` of `joint` for the joint torque `torque` (a sum
+/// without outer parentheses), without the clamp when the motor has no current limit.
+pub fn current_reference(joint: &Joint, torque: TokenStream, float: Float) -> TokenStream {
+    let unsaturated = divided(torque, joint.motor.nominal_torque_constant, float);
+    let limit = joint.motor.current_limit;
+    if limit.is_finite() {
+        let limit = float_literal(limit, float);
+        quote!((#unsaturated).clamp(-#limit, #limit))
+    } else {
+        unsaturated
+    }
+}
+
 /// `(numerator) / divisor`, or just `numerator` for a divisor of exactly 1. `numerator` is a
 /// sum without outer parentheses; the caller parenthesises the result where it needs to.
 pub fn divided(numerator: TokenStream, divisor: f64, float: Float) -> TokenStream {
@@ -161,12 +167,13 @@ pub fn divided(numerator: TokenStream, divisor: f64, float: Float) -> TokenStrea
     }
 }
 
-/// `factor · value`, or just `value` for a factor of exactly 1.
+/// `factor · value`, or just `value` for a factor of exactly 1; `value` must be an operand (an
+/// atom or parenthesised), and the product binds like one in a sum.
 pub fn scaled(factor: f64, value: TokenStream, float: Float) -> TokenStream {
     if factor == 1.0 {
         value
     } else {
         let factor = float_literal(factor, float);
-        quote!((#factor * #value))
+        quote!(#factor * #value)
     }
 }

@@ -113,16 +113,6 @@ pub fn task_rows(force: &ForceController) -> Vec<TaskRow> {
         .collect()
 }
 
-/// `coefficient · variable`, or just `variable` for a coefficient of exactly one.
-fn scaled(coefficient: f64, variable: TokenStream, float: crate::Float) -> TokenStream {
-    if coefficient == 1.0 {
-        variable
-    } else {
-        let literal = float_literal(coefficient, float);
-        quote!(#literal * #variable)
-    }
-}
-
 /// An internal-error diagnostic: the front end must have rejected what reached this point.
 fn internal_error(message: &str, source_map: &SourceMap) -> Vec<Diagnostic> {
     vec![Diagnostic::error(
@@ -160,25 +150,12 @@ pub fn emit_controllers(
     let zero = float_literal(0.0, float);
     let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
         let i = Literal::usize_unsuffixed(index);
-        let torque_constant = joint.motor.nominal_torque_constant;
-        let demanded = scaled(
+        let demanded = super::acceleration::scaled(
             joint.motor.nominal_inertia,
             quote!(acceleration_reference[#i]),
             float,
         );
-        let unsaturated = if torque_constant == 1.0 {
-            quote!((#demanded + disturbance[#i]))
-        } else {
-            let torque_constant = float_literal(torque_constant, float);
-            quote!(((#demanded + disturbance[#i]) / #torque_constant))
-        };
-        let limit = joint.motor.current_limit;
-        if limit.is_finite() {
-            let limit = float_literal(limit, float);
-            quote!(#unsaturated.clamp(-#limit, #limit))
-        } else {
-            unsaturated
-        }
+        super::acceleration::current_reference(joint, quote!(#demanded + disturbance[#i]), float)
     });
     let rows = task_rows(gains);
     let n_rows = Literal::usize_unsuffixed(rows.len());
