@@ -336,15 +336,17 @@ impl HybridForceController {
         let torque_estimate =
             self.torque_estimator
                 .step(arm, positions, velocities, &measurement.currents);
-        let jacobian = arm.tool_jacobian(positions);
+        // One forward-kinematics pass serves the Jacobian, the pose and `J̇ q̇`.
+        let frames = arm.link_frames(positions);
+        let jacobian = arm.tool_jacobian_from_frames(&frames);
         let task_rows = task_jacobian(&jacobian, &self.axes);
         let damping = self.gains.singularity_damping;
         let (force_estimate, near_singular) =
             task_force_estimate(&task_rows, &torque_estimate.external_torque, damping);
-        let (tool_position, tool_rotation) = arm.tool_pose(positions);
+        let (tool_position, tool_rotation) = arm.tool_pose_from_frames(&frames);
         let rotation_error = orientation_error(&tool_rotation, &reference.rotation);
         let task_velocity = &task_rows * DVector::from_column_slice(velocities);
-        let velocity_product = arm.tool_jacobian_dot_qd(positions, velocities);
+        let velocity_product = arm.tool_jacobian_dot_qd_from_frames(&frames, velocities);
         let task_acceleration = DVector::from_fn(self.axes.len(), |row, _| {
             let axis = self.axes[row];
             let jacobian_row = axis.jacobian_row();

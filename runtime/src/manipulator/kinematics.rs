@@ -198,10 +198,18 @@ impl Arm {
     /// `J̇(q, q̇) q̇` of the tool frame origin (rows as [`Arm::tool_jacobian`]), computed as
     /// the tool acceleration at `q̈ = 0` without gravity.
     pub fn tool_jacobian_dot_qd(&self, q: &[f64], qd: &[f64]) -> Vector6<f64> {
-        let frames = self.link_frames(q);
+        self.tool_jacobian_dot_qd_from_frames(&self.link_frames(q), qd)
+    }
+
+    /// [`Arm::tool_jacobian_dot_qd`] from already computed link frames.
+    pub fn tool_jacobian_dot_qd_from_frames(
+        &self,
+        frames: &[LinkFrame],
+        qd: &[f64],
+    ) -> Vector6<f64> {
         let zeros = vec![0.0; self.dof()];
-        let motions = self.link_motions(&frames, qd, &zeros, &Vector3::zeros());
-        let (tool_position, _) = self.tool_pose_from_frames(&frames);
+        let motions = self.link_motions(frames, qd, &zeros, &Vector3::zeros());
+        let (tool_position, _) = self.tool_pose_from_frames(frames);
         let link_motion = &motions[self.tool_link];
         let offset = tool_position - frames[self.tool_link].position;
         let omega = link_motion.angular_velocity;
