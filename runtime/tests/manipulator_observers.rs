@@ -2,14 +2,15 @@
 //! response, steady-state gravity estimation, and the torque estimator / task force estimate
 //! recovering a known tool force.
 
-use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use nalgebra::{DVector, Vector3, Vector6};
 use plantc_dsl::ir::{
     AccelerationController, Discretization, Friction, Joint, JointKind, JointObserver, Link,
-    LinkId, Manipulator, ManipulatorObservers, Model, Motor, Plant, Tool, Transform,
+    LinkId, Manipulator, ManipulatorObservers, Model, Motor, Plant, TaskAxis, Tool, Transform,
 };
 use plantc_runtime::manipulator::Arm;
 use plantc_runtime::manipulator::control::{
     JointAccelerationController, JointReference, is_near_singular, task_force_estimate,
+    task_jacobian,
 };
 use plantc_runtime::manipulator::fixtures::{manipulator_of, two_link_arm};
 use plantc_runtime::manipulator::simulation::ArmSimulation;
@@ -197,9 +198,7 @@ fn torque_estimator_and_task_force_estimate_recover_a_static_tool_force() {
         -&applied
     );
     let positions = simulation.positions();
-    let task_rows = DMatrix::from_fn(2, 2, |row, column| {
-        arm.tool_jacobian(&positions)[(row, column)]
-    });
+    let task_rows = task_jacobian(&arm.tool_jacobian(&positions), &[TaskAxis::X, TaskAxis::Y]);
     let (force, near_singular) = task_force_estimate(&task_rows, &external_torque, 0.01);
     assert!(!near_singular);
     // The damped inverse biases the estimate by about λ²/σ² (σ_min ≈ 0.27 here): 0.2 %.
@@ -215,8 +214,7 @@ fn torque_estimator_and_task_force_estimate_recover_a_static_tool_force() {
 #[test]
 fn straight_arm_is_flagged_near_singular() {
     let arm = Arm::new(manipulator_of(&two_link_arm()).expect("manipulator"));
-    let rows =
-        |q: &[f64]| DMatrix::from_fn(2, 2, |row, column| arm.tool_jacobian(q)[(row, column)]);
+    let rows = |q: &[f64]| task_jacobian(&arm.tool_jacobian(q), &[TaskAxis::X, TaskAxis::Y]);
     assert!(is_near_singular(&rows(&[0.3, 0.0]), 0.01));
     assert!(is_near_singular(&rows(&[0.3, 0.005]), 0.01));
     assert!(!is_near_singular(&rows(&[0.3, 0.5]), 0.01));

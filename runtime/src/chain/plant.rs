@@ -111,6 +111,15 @@ impl ChainPlant {
         current_command.clamp(-self.current_limit, self.current_limit)
     }
 
+    /// The sum of the external torques on `node` at `time`, N·m.
+    pub fn external_torque(&self, node: usize, time: f64) -> f64 {
+        self.external_torques
+            .iter()
+            .filter(|external| external.node == node)
+            .map(|external| (external.torque)(time))
+            .sum()
+    }
+
     /// Torque carried by IR coupling `coupling` (between nodes `coupling` and `coupling + 1`).
     /// `coupling_torque(state, 0)` is the reaction torque `τ_reac = τ_1`.
     pub fn coupling_torque(&self, state: &DVector<f64>, coupling: usize) -> f64 {
@@ -194,10 +203,8 @@ impl ChainPlant {
         }
         accelerations[0] +=
             self.torque_constant * current - friction_torque(&self.friction, velocities[0]);
-        for external in &self.external_torques {
-            if external.node < nodes {
-                accelerations[external.node] += (external.torque)(time);
-            }
+        for (node, acceleration) in accelerations.iter_mut().enumerate().take(nodes) {
+            *acceleration += self.external_torque(node, time);
         }
         for (acceleration, inertia) in accelerations.iter_mut().zip(self.inertias.iter()) {
             *acceleration /= inertia;

@@ -22,7 +22,6 @@
 //! `disturbance_estimate`, `tau_reac_estimate`, `theta_rigid_estimate`,
 //! `theta_<mass>_recursive`, `theta_<mass>_model`.
 
-use nalgebra::DVector;
 use plantc_dsl::ir::{self, Model};
 
 use super::controller::{ChainController, ChainMeasurement, ControllerStep};
@@ -93,7 +92,7 @@ pub fn run_chain(
     let progress_every = (periods / 100).max(1);
     for period in 0..periods {
         let time = period as f64 * sample_time;
-        let state: DVector<f64> = simulation.state().clone();
+        let state = simulation.state();
         let sampled = sensors.measure(state[0], state[nodes], previous_current);
         let measurement = ChainMeasurement {
             current: sampled.current,
@@ -117,15 +116,9 @@ pub fn run_chain(
         let command = if command.is_finite() { command } else { 0.0 };
         let plant = &simulation.plant;
         let flowing = plant.saturate(command);
-        let reaction_torque = plant.coupling_torque(&state, 0);
-        let rotor_external: f64 = plant
-            .external_torques
-            .iter()
-            .filter(|external| external.node == 0)
-            .map(|external| (external.torque)(time))
-            .sum();
-        let disturbance =
-            reaction_torque + friction_torque(&plant.friction, state[nodes]) - rotor_external;
+        let reaction_torque = plant.coupling_torque(state, 0);
+        let disturbance = reaction_torque + friction_torque(&plant.friction, state[nodes])
+            - plant.external_torque(0, time);
         let mut row = vec![
             time,
             reference,
@@ -138,7 +131,7 @@ pub fn run_chain(
             measurement.rotor_velocity,
         ];
         row.extend((1..nodes).map(|node| state[node]));
-        row.extend([reaction_torque, disturbance, plant.rigid_position(&state)]);
+        row.extend([reaction_torque, disturbance, plant.rigid_position(state)]);
         row.extend(step.disturbance);
         row.extend(step.reaction_torque);
         row.extend(rigid_estimate);

@@ -165,7 +165,7 @@ pub fn working_configuration(arm: &Arm, manipulator: &Manipulator, axes: &[TaskA
             })
             .collect();
         let rows = task_jacobian(&arm.tool_jacobian(&candidate), axes);
-        let smallest = rows.clone().svd(false, false).singular_values.min();
+        let smallest = rows.svd(false, false).singular_values.min();
         if smallest > best.0 {
             best = (smallest, candidate);
         }
