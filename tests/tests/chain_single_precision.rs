@@ -78,10 +78,9 @@ macro_rules! single_precision_test {
         #[test]
         fn position_observer_in_single_precision() {
             // The derivative filters hold absolute angles and differentiate them twice, so the
-            // rounding of θ (≈ 1e-7 θ) is amplified by g_d²·J: the estimate keeps only a few
-            // digits: measured 1.4e-4 of the peak for the three-inertia chain. The bound keeps a
-            // factor of 7 over that, and documents that the recursive observer is the block to
-            // keep in f64 on an FPU that has it.
+            // rounding of θ (≈ 1e-7 θ) is amplified by g_d²·J: measured 1.3e-5 of the peak for
+            // the three-inertia chain (g_d = 150 rad/s) and 7.0e-8 for the two-inertia chain,
+            // the least accurate block in f32. The bound keeps a factor of 7 over the larger.
             let (mut single, mut double) = (
                 single::PositionObserver::new(),
                 double::PositionObserver::new(),
@@ -93,7 +92,7 @@ macro_rules! single_precision_test {
             }
             let error = normalised_error(&ours, &reference);
             eprintln!("PositionObserver f32 error {error:.2e} of peak");
-            assert!(error < 1e-3, "{error:e}");
+            assert!(error < 1e-4, "{error:e}");
         }
     };
     (model) => {
@@ -141,9 +140,10 @@ macro_rules! single_precision_test {
             }
             let error = normalised_error(&ours, &reference);
             eprintln!("Controller f32 current error {error:.2e} of peak");
-            // The command is a PID on the chosen position estimate, so it inherits that
-            // observer's accuracy (measured 3.4e-6 with the model observer); the bound allows
-            // the recursive observer's 1e-3 should a model choose it.
+            // The command is a PID on the chosen position estimate, with the derivative of that
+            // estimate and the disturbance compensation amplifying its rounding: measured
+            // 1.1e-4 of the peak for three-inertia and 4.5e-6 for two-inertia (both use the
+            // model observer); the bound keeps a factor of 9 over the larger.
             assert!(error < 1e-3, "{error:e}");
         }
     };

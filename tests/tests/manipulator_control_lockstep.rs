@@ -356,8 +356,11 @@ fn single_precision_controller_tracks_the_double_precision_one() {
             worst = worst.max((x - y).abs() / x.abs().max(1.0));
         }
     }
+    // Measured 4.7e-5: far above f32's 6e-8 because the random velocities make the
+    // estimator's velocity difference over 1 ms a q̈ of order 10³ rad/s², whose inverse
+    // dynamics cancels against the motor torque; bound 10× the measurement.
     println!("f32 vs f64: worst relative difference {worst:.3e}");
-    assert!(worst < 1e-3, "f32 departs from f64 by {worst:.3e}");
+    assert!(worst < 5e-4, "f32 departs from f64 by {worst:.3e}");
 }
 
 #[test]
