@@ -293,11 +293,11 @@ fn every_parameter_path_is_located_in_the_source() {
         "ur5",
         "two-inertia",
         "three-dof-direct-drive",
+        "scaling/twelve-dof-synthetic",
     ] {
         let path = format!("{}/../models/{name}.plant", env!("CARGO_MANIFEST_DIR"));
-        let Ok(source) = std::fs::read_to_string(&path) else {
-            continue;
-        };
+        let source =
+            std::fs::read_to_string(&path).unwrap_or_else(|error| panic!("{path}: {error}"));
         let compiled = compile(&source);
         let Some(model) = compiled.model else {
             panic!("{name} does not compile")
