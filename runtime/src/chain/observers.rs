@@ -40,13 +40,47 @@ fn first_order_filter(
     .discretize(sample_time, method)
 }
 
+/// The filter both observers are: `LPF_g(k i + g J ω − f(ω)) − g J ω`, with the friction
+/// term only in the reaction-torque observer.
+#[derive(Debug, Clone)]
+struct MomentumFilter {
+    filter: DiscreteSystem,
+    momentum_gain: f64,
+    torque_constant: f64,
+    friction: Option<ir::Friction>,
+}
+
+impl MomentumFilter {
+    fn new(
+        bandwidth: f64,
+        inertia: f64,
+        torque_constant: f64,
+        friction: Option<ir::Friction>,
+        sample_time: f64,
+        method: Discretization,
+    ) -> Result<Self, LtiError> {
+        Ok(MomentumFilter {
+            filter: first_order_filter(bandwidth, sample_time, method)?,
+            momentum_gain: bandwidth * inertia,
+            torque_constant,
+            friction,
+        })
+    }
+
+    fn step(&mut self, current: f64, velocity: f64) -> f64 {
+        let momentum_term = self.momentum_gain * velocity;
+        let mut input = self.torque_constant * current + momentum_term;
+        if let Some(friction) = &self.friction {
+            input -= friction_torque(friction, velocity);
+        }
+        self.filter.step(&DVector::from_element(1, input))[0] - momentum_term
+    }
+}
+
 /// Disturbance observer.
 #[derive(Debug, Clone)]
 pub struct DisturbanceObserver {
-    filter: DiscreteSystem,
-    bandwidth: f64,
-    nominal_inertia: f64,
-    nominal_torque_constant: f64,
+    filter: MomentumFilter,
 }
 
 impl DisturbanceObserver {
@@ -57,32 +91,32 @@ impl DisturbanceObserver {
         method: Discretization,
     ) -> Result<Self, LtiError> {
         Ok(DisturbanceObserver {
-            filter: first_order_filter(parameters.bandwidth, sample_time, method)?,
-            bandwidth: parameters.bandwidth,
-            nominal_inertia: parameters.nominal_inertia,
-            nominal_torque_constant: parameters.nominal_torque_constant,
+            filter: MomentumFilter::new(
+                parameters.bandwidth,
+                parameters.nominal_inertia,
+                parameters.nominal_torque_constant,
+                None,
+                sample_time,
+                method,
+            )?,
         })
     }
 
     /// `d̂[k]` from `(i[k], ω[k])`, then advances.
     pub fn step(&mut self, current: f64, velocity: f64) -> f64 {
-        let momentum_term = self.bandwidth * self.nominal_inertia * velocity;
-        let input =
-            DVector::from_element(1, self.nominal_torque_constant * current + momentum_term);
-        self.filter.step(&input)[0] - momentum_term
+        self.filter.step(current, velocity)
     }
 
     /// Zero state.
     pub fn reset(&mut self) {
-        self.filter.reset();
+        self.filter.filter.reset();
     }
 }
 
 /// Reaction-torque observer.
 #[derive(Debug, Clone)]
 pub struct ReactionTorqueObserver {
-    filter: DiscreteSystem,
-    parameters: ir::ReactionTorqueObserver,
+    filter: MomentumFilter,
 }
 
 impl ReactionTorqueObserver {
@@ -93,23 +127,25 @@ impl ReactionTorqueObserver {
         method: Discretization,
     ) -> Result<Self, LtiError> {
         Ok(ReactionTorqueObserver {
-            filter: first_order_filter(parameters.bandwidth, sample_time, method)?,
-            parameters: parameters.clone(),
+            filter: MomentumFilter::new(
+                parameters.bandwidth,
+                parameters.inertia,
+                parameters.torque_constant,
+                Some(parameters.friction.clone()),
+                sample_time,
+                method,
+            )?,
         })
     }
 
     /// `τ̂_reac[k]` from `(i[k], ω[k])`, then advances.
     pub fn step(&mut self, current: f64, velocity: f64) -> f64 {
-        let parameters = &self.parameters;
-        let momentum_term = parameters.bandwidth * parameters.inertia * velocity;
-        let input = parameters.torque_constant * current + momentum_term
-            - friction_torque(&parameters.friction, velocity);
-        self.filter.step(&DVector::from_element(1, input))[0] - momentum_term
+        self.filter.step(current, velocity)
     }
 
     /// Zero state.
     pub fn reset(&mut self) {
-        self.filter.reset();
+        self.filter.filter.reset();
     }
 }
 
