@@ -612,4 +612,88 @@ mod tests {
             assert!((moment - expected).abs() < 1e-12);
         }
     }
+    fn rows(points: &[(f64, f64)]) -> Vec<TableRow> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(index, (velocity, torque))| TableRow {
+                velocity: crate::units::Quantity::number(*velocity),
+                torque: crate::units::Quantity::number(*torque),
+                velocity_span: Span::new(10 * index, 10 * index + 2),
+                torque_span: Span::new(10 * index + 5, 10 * index + 7),
+            })
+            .collect()
+    }
+
+    fn table(points: &[(f64, f64)]) -> (Option<ir::FrictionTable>, Vec<&'static str>) {
+        let mut context = Context::default();
+        let table = friction_table(points, &rows(points), Span::new(0, 50), &mut context);
+        let codes = context.diagnostics.iter().map(|d| d.code).collect();
+        (table, codes)
+    }
+
+    #[test]
+    fn a_valid_friction_table_is_accepted_as_written() {
+        // Two points are enough to interpolate.
+        let (accepted, codes) = table(&[(-1.0, -0.002), (2.0, 0.003)]);
+        assert!(codes.is_empty(), "{codes:?}");
+        let accepted = accepted.expect("two points make a table");
+        assert_eq!(accepted.velocity, [-1.0, 2.0]);
+        assert_eq!(accepted.torque, [-0.002, 0.003]);
+        let (accepted, _) = table(&[(-1.0, -0.001), (0.0, 0.0), (2.0, 0.003)]);
+        assert_eq!(accepted.expect("three points").velocity, [-1.0, 0.0, 2.0]);
+        // One point, a repeated and an unsorted velocity are errors.
+        for bad in [
+            vec![(0.0, 0.0)],
+            vec![(0.0, 0.0), (0.0, 1.0)],
+            vec![(1.0, 0.0), (0.0, 1.0)],
+        ] {
+            let (rejected, codes) = table(&bad);
+            assert!(rejected.is_none(), "{bad:?}");
+            assert_eq!(codes, [codes::BAD_FRICTION_TABLE], "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn the_triangle_inequality_tolerance_is_a_billionth_of_the_trace() {
+        let diagonal = |a: f64, b: f64, c: f64| [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]];
+        // diag(1, 2, 3 + ε): the trace is 6, so the tolerance is 6e-9. Excesses of 5.5e-9 and
+        // 6.5e-9 sit on either side of it, and tell it apart from 5e-9 (1·2 + 3) or 7e-9
+        // (1 + 2·3), the nearest wrong combinations of the moments.
+        assert!(errors_for(1.0, diagonal(1.0, 2.0, 3.0 + 5.5e-9)).is_empty());
+        assert_eq!(
+            errors_for(1.0, diagonal(1.0, 2.0, 3.0 + 6.5e-9)),
+            [codes::INERTIA_TRIANGLE_INEQUALITY]
+        );
+        // The tolerance scales with the tensor: the same relative excess at 1000× the size.
+        assert!(errors_for(1.0, diagonal(1e3, 2e3, 3e3 + 5.5e-6)).is_empty());
+        assert_eq!(
+            errors_for(1.0, diagonal(1e3, 2e3, 3e3 + 6.5e-6)),
+            [codes::INERTIA_TRIANGLE_INEQUALITY]
+        );
+    }
+
+    #[test]
+    fn only_a_wide_ramp_of_a_real_coulomb_friction_warns() {
+        let warnings = |coulomb: f64, ramp: f64| {
+            let mut context = Context::default();
+            let friction = ir::Friction {
+                coulomb,
+                coulomb_smoothing_velocity: ramp,
+                ..ir::Friction::NONE
+            };
+            coulomb_warning(&friction, "actuator.motor.coulomb", "rad/s", &mut context);
+            context
+                .diagnostics
+                .iter()
+                .map(|d| d.code)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(warnings(0.01, 2.0), [codes::COULOMB_RAMP_WIDE]);
+        // No Coulomb friction: the ramp width means nothing, so nothing to warn about.
+        assert!(warnings(0.0, 2.0).is_empty());
+        // At the threshold itself, and below it, no warning.
+        assert!(warnings(0.01, COULOMB_RAMP_WARNING).is_empty());
+        assert!(warnings(0.01, 0.05).is_empty());
+    }
 }

@@ -659,4 +659,74 @@ mod tests {
         assert_eq!(Dimension::NONE.to_string(), "1");
         assert_eq!(HERTZ.to_string(), "cycle/s");
     }
+    #[test]
+    fn energy_power_resistance_and_the_small_prefixes() {
+        check("J", 1.0, Dimension::mechanical(1, 2, -2, 0));
+        check("kJ", 1e3, Dimension::mechanical(1, 2, -2, 0));
+        check("W", 1.0, Dimension::mechanical(1, 2, -3, 0));
+        check("mW", 1e-3, Dimension::mechanical(1, 2, -3, 0));
+        check("Ohm", 1.0, Dimension::mechanical(1, 2, -3, -2));
+        check("Ω", 1.0, Dimension::mechanical(1, 2, -3, -2));
+        check("ns", 1e-9, Dimension::TIME);
+        check("pm", 1e-12, Dimension::LENGTH);
+        // Both micro signs: U+00B5 (MICRO SIGN) and U+03BC (GREEK SMALL LETTER MU).
+        check("\u{00B5}m", 1e-6, Dimension::LENGTH);
+        check("\u{03BC}m", 1e-6, Dimension::LENGTH);
+        check("\u{03BC}A", 1e-6, Dimension::CURRENT);
+    }
+
+    #[test]
+    fn a_quotient_of_two_dimensioned_units_divides_the_dimensions() {
+        let newton = lookup_unit("N").expect("N").dimension;
+        assert_eq!(
+            newton.divided_by(Dimension::LENGTH),
+            Some(Dimension::mechanical(1, 0, -2, 0))
+        );
+        assert_eq!(
+            Dimension::LENGTH.divided_by(Dimension::TIME),
+            Some(Dimension::mechanical(0, 1, -1, 0))
+        );
+        assert_eq!(lookup_unit("mm").expect("mm").scale(), 1e-3);
+        assert_eq!(lookup_unit("kN").expect("kN").scale(), 1e3);
+    }
+
+    /// A one-mass chain whose coupling stiffness and Luenberger poles are the given texts.
+    fn chain_with(stiffness: &str, poles: &str) -> crate::ir::Chain {
+        let source = format!(
+            "chain \"t\" {{ sample_time = 1 ms; actuator motor {{ inertia = 2e-5 kg*m^2; \
+             torque_constant = 0.04 N*m/A; }} mass a {{ inertia = 5e-4 kg*m^2; }} \
+             coupling uniform {{ stiffness = {stiffness}; damping = 0 N*m*s/rad; }} output = a; \
+             observer reaction_torque {{ bandwidth = 100 rad/s; }} \
+             observer model {{ method = luenberger; poles = {poles}; }} }}"
+        );
+        let compiled = crate::compile(&source);
+        let Some(model) = compiled.model else {
+            panic!("{source}: {:?}", compiled.diagnostics)
+        };
+        let crate::ir::Plant::Chain(chain) = model.plant else {
+            panic!("a chain")
+        };
+        chain
+    }
+
+    #[test]
+    fn quantities_divided_and_list_elements_computed_take_their_units() {
+        // `3 N*m*s / 2 s`: a quotient of two quantities with dimensions is N*m, the
+        // stiffness's dimension (angles are dimensionless), 1.5 in SI.
+        let chain = chain_with("3 N*m*s / 2 s", "[100, 120, 140] rad/s");
+        assert_eq!(chain.couplings[0].stiffness, 1.5);
+        // A computed element of a list with a unit is scaled once, like a literal element.
+        let chain = chain_with("1.5 N*m/rad", "[2 * 50, 120, 160e3] mrad/s");
+        let Some(crate::ir::ModelObserver {
+            method: crate::ir::ModelObserverMethod::Luenberger { poles },
+            ..
+        }) = &chain.observers.model
+        else {
+            panic!("a Luenberger observer")
+        };
+        for (pole, expected) in poles.iter().zip([0.1, 0.12, 160.0]) {
+            assert_relative_eq!(*pole, expected, max_relative = 1e-15);
+        }
+        assert_eq!(poles.len(), 3);
+    }
 }
