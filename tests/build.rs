@@ -27,6 +27,12 @@
 //! with the hand-written models (the generated code is the expensive part of the build, so
 //! only what those tests call is compiled).
 //!
+//! The chain variants under `tests/variants/` take the optional emission paths the corpus does
+//! not (Tustin, undamped couplings, Luenberger gains, the recursive estimator as the PID's
+//! input, no current limit). They are generated in double precision only, as
+//! `plantc_tests::variants::<name>`, and `for_each_chain_variant!(callback)` expands like
+//! `for_each_chain_model!` once per variant, so the lockstep tests run on them too.
+//!
 //! A model that does not compile or generate fails the build with its rendered diagnostics;
 //! warnings become `cargo:warning=` lines.
 
@@ -46,6 +52,7 @@ fn main() -> ExitCode {
         "../dsl/src",
         "../urdf/src",
         "urdf",
+        "variants",
     ] {
         println!("cargo:rerun-if-changed={watched}");
     }
@@ -140,13 +147,125 @@ fn model_files(directory: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
+/// A model compiled and generated into `OUT_DIR/<folder>/<module>.rs` for every precision of
+/// `floats`.
+struct Generated {
+    module: String,
+    model: plantc_dsl::ir::Model,
+}
+
+/// Compiles the model at `path` (shown as `shown` in diagnostics) and generates it in module
+/// mode for every `(float, folder)` of `floats`; the rendered diagnostics on failure.
+fn generate_model(
+    path: &Path,
+    shown: &str,
+    floats: &[(Float, &str)],
+    out_directory: &Path,
+) -> Result<Generated, String> {
+    let source =
+        std::fs::read_to_string(path).map_err(|error| format!("cannot read {shown}: {error}"))?;
+    let compiled = plantc_dsl::compile(&source);
+    report_warnings(&compiled.diagnostics, shown);
+    let Some(model) = compiled.model else {
+        return Err(plantc_dsl::diag::render(
+            &compiled.diagnostics,
+            shown,
+            &source,
+            false,
+        ));
+    };
+    let module = plantc_codegen::emit::ident::snake_case(&model.name);
+    let mut failures = String::new();
+    for (float, folder) in floats {
+        let options = EmitOptions {
+            float: *float,
+            module: true,
+            model_path: shown.to_owned(),
+        };
+        match plantc_codegen::generate(&model, &compiled.source_map, &options) {
+            Ok(generated) => {
+                if *float == Float::F64 {
+                    report_warnings(&generated.warnings, shown);
+                }
+                let target = out_directory.join(folder).join(format!("{module}.rs"));
+                std::fs::write(&target, generated.lib_rs)
+                    .map_err(|error| format!("cannot write {}: {error}", target.display()))?;
+            }
+            Err(diagnostics) => failures.push_str(&plantc_dsl::diag::render(
+                &diagnostics,
+                shown,
+                &source,
+                false,
+            )),
+        }
+    }
+    if failures.is_empty() {
+        Ok(Generated { module, model })
+    } else {
+        Err(failures)
+    }
+}
+
+/// The generated blocks a chain has, as the `[<blocks>]` argument of the chain macros.
+fn chain_blocks(chain: &plantc_dsl::ir::Chain) -> String {
+    let observers = &chain.observers;
+    let blocks: Vec<&str> = [
+        (observers.disturbance.is_some(), "disturbance"),
+        (observers.reaction_torque.is_some(), "reaction_torque"),
+        (observers.position.is_some(), "position"),
+        (observers.model.is_some(), "model"),
+        (chain.pid.is_some(), "controller"),
+    ]
+    .into_iter()
+    .filter_map(|(present, name)| present.then_some(name))
+    .collect();
+    format!("[{}]", blocks.join(", "))
+}
+
+/// Writes one `#[macro_export]` macro `name` whose only rule expands to `calls`.
+fn export_macro(declarations: &mut String, name: &str, documentation: &str, calls: &str) {
+    let _ = writeln!(declarations, "/// {documentation}");
+    let _ = writeln!(declarations, "#[macro_export]");
+    let _ = writeln!(declarations, "macro_rules! {name} {{");
+    let _ = writeln!(declarations, "    ($callback:ident) => {{");
+    declarations.push_str(calls);
+    let _ = writeln!(declarations, "    }};");
+    let _ = writeln!(declarations, "}}");
+}
+
+/// Writes `pub mod <parent> { pub mod <module> { include!(…/<folder>/<module>.rs) } … }`.
+fn declare_modules(
+    declarations: &mut String,
+    parent: &str,
+    folder: &str,
+    documentation: &str,
+    modules: &[String],
+) {
+    let _ = writeln!(declarations, "/// {documentation}");
+    let _ = writeln!(declarations, "pub mod {parent} {{");
+    for module in modules {
+        let _ = writeln!(declarations, "    /// Generated from the model `{module}`.");
+        let _ = writeln!(
+            declarations,
+            "    #[allow(clippy::excessive_precision, clippy::unreadable_literal)]"
+        );
+        let _ = writeln!(declarations, "    pub mod {module} {{");
+        let _ = writeln!(
+            declarations,
+            "        include!(concat!(env!(\"OUT_DIR\"), \"/{folder}/{module}.rs\"));"
+        );
+        let _ = writeln!(declarations, "    }}");
+    }
+    let _ = writeln!(declarations, "}}");
+}
+
 fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), String> {
     let mut failures = String::new();
     let mut modules: Vec<String> = Vec::new();
     let mut chain_calls = String::new();
     let mut manipulator_calls = String::new();
-    for float in ["f64", "f32"] {
-        std::fs::create_dir_all(out_directory.join(float)).map_err(|error| error.to_string())?;
+    for folder in ["f64", "f32", "variants"] {
+        std::fs::create_dir_all(out_directory.join(folder)).map_err(|error| error.to_string())?;
     }
     for path in model_files(models_directory)? {
         let file_name = path
@@ -154,70 +273,33 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
             .map(|name| name.to_string_lossy().into_owned())
             .unwrap_or_default();
         let shown = format!("models/{file_name}");
-        let source = std::fs::read_to_string(&path)
-            .map_err(|error| format!("cannot read {shown}: {error}"))?;
-        let compiled = plantc_dsl::compile(&source);
-        report_warnings(&compiled.diagnostics, &shown);
-        let Some(model) = compiled.model else {
-            failures.push_str(&plantc_dsl::diag::render(
-                &compiled.diagnostics,
-                &shown,
-                &source,
-                false,
-            ));
-            continue;
+        let generated = match generate_model(
+            &path,
+            &shown,
+            &[(Float::F64, "f64"), (Float::F32, "f32")],
+            out_directory,
+        ) {
+            Ok(generated) => generated,
+            Err(rendered) => {
+                failures.push_str(&rendered);
+                continue;
+            }
         };
-        let module_name = plantc_codegen::emit::ident::snake_case(&model.name);
+        let module_name = generated.module;
         if modules.contains(&module_name) {
             let _ = writeln!(
                 failures,
                 "{shown}: a second model is called `{}`",
-                model.name
+                generated.model.name
             );
             continue;
         }
-        for (float, folder) in [(Float::F64, "f64"), (Float::F32, "f32")] {
-            let options = EmitOptions {
-                float,
-                module: true,
-                model_path: shown.clone(),
-            };
-            match plantc_codegen::generate(&model, &compiled.source_map, &options) {
-                Ok(generated) => {
-                    if float == Float::F64 {
-                        report_warnings(&generated.warnings, &shown);
-                    }
-                    let target = out_directory.join(folder).join(format!("{module_name}.rs"));
-                    std::fs::write(&target, generated.lib_rs)
-                        .map_err(|error| format!("cannot write {}: {error}", target.display()))?;
-                }
-                Err(diagnostics) => {
-                    failures.push_str(&plantc_dsl::diag::render(
-                        &diagnostics,
-                        &shown,
-                        &source,
-                        false,
-                    ));
-                }
-            }
-        }
-        match &model.plant {
+        match &generated.model.plant {
             plantc_dsl::ir::Plant::Chain(chain) => {
-                let observers = &chain.observers;
-                let blocks: Vec<&str> = [
-                    (observers.disturbance.is_some(), "disturbance"),
-                    (observers.reaction_torque.is_some(), "reaction_torque"),
-                    (observers.position.is_some(), "position"),
-                    (observers.model.is_some(), "model"),
-                    (chain.pid.is_some(), "controller"),
-                ]
-                .into_iter()
-                .filter_map(|(present, name)| present.then_some(name))
-                .collect();
                 let _ = writeln!(
                     chain_calls,
-                    "        $callback!({module_name}, \"{file_name}\", [{}]);",
-                    blocks.join(", ")
+                    "        $callback!({module_name}, \"{file_name}\", {});",
+                    chain_blocks(chain)
                 );
             }
             plantc_dsl::ir::Plant::Manipulator(_) => {
@@ -229,9 +311,42 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
         }
         modules.push(module_name);
     }
+    let variants_directory = models_directory.join("../tests/variants");
+    let mut variant_modules: Vec<String> = Vec::new();
+    let mut variant_calls = String::new();
+    for path in model_files(&variants_directory)? {
+        let file_name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let shown = format!("tests/variants/{file_name}");
+        match generate_model(&path, &shown, &[(Float::F64, "variants")], out_directory) {
+            Ok(Generated { module, model }) => {
+                let plantc_dsl::ir::Plant::Chain(chain) = &model.plant else {
+                    let _ = writeln!(failures, "{shown}: a variant must be a chain");
+                    continue;
+                };
+                if modules.contains(&module) || variant_modules.contains(&module) {
+                    let _ = writeln!(
+                        failures,
+                        "{shown}: a second model is called `{}`",
+                        model.name
+                    );
+                    continue;
+                }
+                let _ = writeln!(
+                    variant_calls,
+                    "        $callback!({module}, \"{file_name}\", {});",
+                    chain_blocks(chain)
+                );
+                variant_modules.push(module);
+            }
+            Err(rendered) => failures.push_str(&rendered),
+        }
+    }
     if !failures.is_empty() {
         return Err(format!(
-            "plantc-tests: models in models/ do not generate:\n{failures}"
+            "plantc-tests: models in models/ or tests/variants/ do not generate:\n{failures}"
         ));
     }
     let mut declarations = String::new();
@@ -239,48 +354,39 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
         ("generated", "f64", "double"),
         ("generated_f32", "f32", "single"),
     ] {
-        let _ = writeln!(
-            declarations,
-            "/// Code generated in {precision} precision for every model in `models/`."
+        declare_modules(
+            &mut declarations,
+            parent,
+            folder,
+            &format!("Code generated in {precision} precision for every model in `models/`."),
+            &modules,
         );
-        let _ = writeln!(declarations, "pub mod {parent} {{");
-        for module in &modules {
-            let _ = writeln!(declarations, "    /// Generated from the model `{module}`.");
-            let _ = writeln!(
-                declarations,
-                "    #[allow(clippy::excessive_precision, clippy::unreadable_literal)]"
-            );
-            let _ = writeln!(declarations, "    pub mod {module} {{");
-            let _ = writeln!(
-                declarations,
-                "        include!(concat!(env!(\"OUT_DIR\"), \"/{folder}/{module}.rs\"));"
-            );
-            let _ = writeln!(declarations, "    }}");
-        }
-        let _ = writeln!(declarations, "}}");
     }
-    for (name, calls, shape) in [
+    declare_modules(
+        &mut declarations,
+        "variants",
+        "variants",
+        "Code generated in double precision for the chain variants of `tests/variants/`.",
+        &variant_modules,
+    );
+    for (name, calls, documentation) in [
         (
             "for_each_chain_model",
             &chain_calls,
-            "`$callback!(<module>, \"<file>.plant\", [<blocks>]);`",
+            "Expands to `$callback!(<module>, \"<file>.plant\", [<blocks>]);` once per chain model in `models/`.",
         ),
         (
             "for_each_manipulator_model",
             &manipulator_calls,
-            "`$callback!(<module>, \"<file>.plant\");`",
+            "Expands to `$callback!(<module>, \"<file>.plant\");` once per manipulator model in `models/`.",
+        ),
+        (
+            "for_each_chain_variant",
+            &variant_calls,
+            "Expands to `$callback!(<module>, \"<file>.plant\", [<blocks>]);` once per chain variant in `tests/variants/`.",
         ),
     ] {
-        let _ = writeln!(
-            declarations,
-            "/// Expands to {shape} once per model of this kind in `models/`."
-        );
-        let _ = writeln!(declarations, "#[macro_export]");
-        let _ = writeln!(declarations, "macro_rules! {name} {{");
-        let _ = writeln!(declarations, "    ($callback:ident) => {{");
-        declarations.push_str(calls);
-        let _ = writeln!(declarations, "    }};");
-        let _ = writeln!(declarations, "}}");
+        export_macro(&mut declarations, name, documentation, calls);
     }
     declarations.push_str(&import_all(
         &models_directory.join("../tests/urdf"),

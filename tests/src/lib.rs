@@ -2,7 +2,9 @@
 //! build script generated for every model in `models/`, so tests can call
 //! `plantc_tests::generated::<model>::Controller` (double precision) and
 //! `plantc_tests::generated_f32::<model>::…` (single precision), where `<model>` is the model's
-//! name in snake_case (`three_inertia`, `two_link_arm`, …).
+//! name in snake_case (`three_inertia`, `two_link_arm`, …), and `plantc_tests::variants::<model>`
+//! (double precision) for the chain variants of `tests/variants/`, which take the emission
+//! paths the corpus does not.
 //!
 //! [`compare`] holds the one comparison the lockstep tests share, which fails on a non-finite
 //! value instead of scoring it as no error.

@@ -1,11 +1,14 @@
 //! Lockstep tests: the generated chain observers and controller against the runtime's
-//! reference implementations, for every chain model in `models/`.
+//! reference implementations, for every chain model in `models/` and every chain variant in
+//! `tests/variants/` (which take the emission paths the corpus does not: Tustin, undamped
+//! couplings, Luenberger gains, the recursive estimator as the PID's input, no current limit).
 //!
 //! Both routes implement the definitions of ARCHITECTURE.md "Discrete-time conventions"
 //! independently (codegen: compile-time coefficients, structural zeros, Kalman gain by
 //! doubling; runtime: nalgebra matrices built at run time, its own Riccati solver). Every block
 //! gets the same seeded random input sequence and every output must agree to
-//! [`RELATIVE_TOLERANCE`], measured relative to the peak magnitude of that output over the run
+//! [`BLOCK_TOLERANCE`] (a closed-loop trace to [`CLOSED_LOOP_TOLERANCE`]), measured relative to
+//! the peak magnitude of that output over the run
 //! (the outputs cross zero, so a pointwise relative error would be meaningless at the
 //! crossings).
 //!
@@ -34,8 +37,19 @@ use plantc_tests::compare;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Agreement required between generated code and the runtime, relative to an output's peak.
-const RELATIVE_TOLERANCE: f64 = 1e-9;
+/// Agreement required of a block (and of the controller) on random inputs, relative to an
+/// output's peak. Measured worst: 9.9e-13, the model observer of both two-inertia models
+/// (`tests/variants/tustin-two-inertia.plant` and `models/two-inertia.plant`), whose gains the
+/// two routes compute with different Riccati solvers; every other block stays below 3e-13.
+/// A tenfold margin over that figure; a wrong coefficient scaled by 1 + 1e-6 shows as 1e-9 or
+/// more (the tested mutations are listed in ARCHITECTURE.md "Testing").
+const BLOCK_TOLERANCE: f64 = 1e-11;
+/// Agreement required of a closed-loop trace, relative to a column's peak. Measured worst:
+/// 2.4e-11, the disturbance of `tustin-two-inertia` with realistic sensors: 1.5 s of plant
+/// integration fed back through the controller amplifies the blocks' rounding differences.
+/// A fortyfold margin, so a change in the integration order does not fail the lockstep; a
+/// coefficient scaled by 1 + 1e-6 still shows as 1.7e-8 or more.
+const CLOSED_LOOP_TOLERANCE: f64 = 1e-9;
 /// Length of every random input sequence, samples.
 const STEPS: usize = 4000;
 
@@ -73,7 +87,12 @@ impl Agreement {
         self.reference.push(reference);
     }
 
+    /// Checks the agreement of a block to [`BLOCK_TOLERANCE`].
     fn check(&self) {
+        self.check_within(BLOCK_TOLERANCE);
+    }
+
+    fn check_within(&self, tolerance: f64) {
         let peak = compare::worst(self.reference.iter().map(|value| value.abs()));
         assert!(
             peak > 0.0 && peak.is_finite(),
@@ -86,7 +105,7 @@ impl Agreement {
             self.name
         );
         assert!(
-            error <= RELATIVE_TOLERANCE,
+            error <= tolerance,
             "{}: generated and runtime differ by {error:e} of the peak {peak:e}",
             self.name
         );
@@ -520,7 +539,7 @@ macro_rules! block_lockstep_test {
                         output.current_ref
                     },
                 );
-                command_agreement.check();
+                command_agreement.check_within(CLOSED_LOOP_TOLERANCE);
                 let compared = |column: &str| {
                     agreements
                         .iter()
@@ -534,7 +553,7 @@ macro_rules! block_lockstep_test {
                     .iter()
                     .filter(|agreement| agreement.reference.iter().any(|value| *value != 0.0))
                 {
-                    agreement.check();
+                    agreement.check_within(CLOSED_LOOP_TOLERANCE);
                 }
                 let target = pid.target.0;
                 let response = agreements
@@ -560,19 +579,34 @@ macro_rules! block_lockstep_test {
     };
 }
 
-macro_rules! chain_lockstep_tests {
-    ($module:ident, $file:literal, [$($block:ident),*]) => {
+/// The lockstep tests of one model: `$parent` is the `plantc_tests` module that holds its
+/// generated code, `$directory` the folder of its source relative to the tests crate.
+macro_rules! chain_lockstep_module {
+    ($module:ident, $parent:ident, $directory:literal, $file:literal, [$($block:ident),*]) => {
         mod $module {
             #[allow(unused_imports)]
             use super::*;
             #[allow(unused_imports)]
-            use plantc_tests::generated::$module as generated;
+            use plantc_tests::$parent::$module as generated;
 
-            const SOURCE: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/", $file));
+            const SOURCE: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), $directory, $file));
 
             $(block_lockstep_test!($block);)*
         }
     };
 }
 
+macro_rules! chain_lockstep_tests {
+    ($module:ident, $file:literal, [$($block:ident),*]) => {
+        chain_lockstep_module!($module, generated, "/../models/", $file, [$($block),*]);
+    };
+}
+
+macro_rules! variant_lockstep_tests {
+    ($module:ident, $file:literal, [$($block:ident),*]) => {
+        chain_lockstep_module!($module, variants, "/variants/", $file, [$($block),*]);
+    };
+}
+
 plantc_tests::for_each_chain_model!(chain_lockstep_tests);
+plantc_tests::for_each_chain_variant!(variant_lockstep_tests);

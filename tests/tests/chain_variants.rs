@@ -1,13 +1,14 @@
-//! Model variants the corpus in `models/` does not cover, derived by codegen and checked
-//! against the runtime: the Tustin discretisation, undamped couplings (the recursive observer's
-//! static `1/k` deflections), and Luenberger pole placement of the model observer.
+//! Model variants of every chain model in `models/`, derived by codegen and checked against
+//! the runtime: the Tustin discretisation, undamped couplings (the recursive observer's static
+//! `1/k` deflections), and Luenberger pole placement of the model observer.
 //!
-//! Every chain model of `models/` asks for zero-order hold, Kalman gains and damped couplings,
-//! so the code compiled into the test binary only exercises those. Here each chain model is
-//! varied and codegen's derived blocks (the exact matrices and gain it would emit, whose
-//! emission is proved faithful by the lockstep tests) are run by a plain interpreter against
-//! the runtime's blocks on the same seeded inputs, to [`RELATIVE_TOLERANCE`] of each output's
-//! peak.
+//! Here each chain model of `models/` is varied and codegen's derived blocks (the exact
+//! matrices and gain it would emit) are run by a plain interpreter against the runtime's
+//! blocks on the same seeded inputs, to [`RELATIVE_TOLERANCE`] of each output's peak: the
+//! derivations on every corpus model, without generating and compiling each variation. That
+//! the *emitted code* of these paths is faithful is checked by `chain_lockstep.rs`, which runs
+//! the generated code of the chain variants in `tests/variants/` sample by sample against the
+//! runtime.
 
 use nalgebra::{DMatrix, DVector};
 use plantc_codegen::chain::design::{ChainDesign, design};

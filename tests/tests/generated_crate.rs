@@ -166,39 +166,12 @@ fn a_model_that_does_not_compile_is_rejected_without_writing() {
     assert!(!output.exists());
 }
 
-/// A chain that takes every optional emission path the corpus does not: Tustin, no current
-/// limit, a friction table in the reaction-torque observer, undamped couplings, Luenberger
-/// gains, the recursive estimator, a zero integral gain.
-const VARIANT_CHAIN: &str = r#"
-chain "variant-chain" {
-    sample_time = 1 ms;
-    discretization = tustin;
-    actuator motor {
-        inertia = 2e-5 kg*m^2;
-        torque_constant = 0.04 N*m/A;
-        viscous = 2e-6 N*m*s/rad;
-        coulomb = 0.5 mN*m;
-        coulomb_smoothing = 0.05 rad/s;
-        friction_table = [ -1 rad/s => -1 mN*m, 0 rad/s => 0 N*m, 2 rad/s => 3 mN*m ];
-    }
-    mass a { inertia = 5e-4 kg*m^2; }
-    mass b { inertia = 6e-4 kg*m^2; }
-    coupling uniform { stiffness = 1.5 N*m/rad; damping = 0 N*m*s/rad; }
-    output = b;
-    observer disturbance { bandwidth = 100 rad/s; }
-    observer reaction_torque { bandwidth = 100 rad/s; }
-    observer position { derivative_bandwidth = 500 rad/s; }
-    observer model { method = luenberger; poles = [100 rad/s, 120 rad/s, 140 rad/s, 160 rad/s]; }
-    controller pid {
-        target = a;
-        estimator = recursive;
-        kp = 0.05 A/rad; // gains the nominal loop analysis accepts (E0600 rejects kp = 1 A/rad here)
-        ki = 0 A/(rad*s);
-        kd = 0.05 A*s/rad;
-        derivative_bandwidth = 100 rad/s;
-    }
-}
-"#;
+/// The chain variant that takes every optional emission path the corpus does not at once:
+/// Tustin, no current limit, a friction table in the reaction-torque observer, undamped
+/// couplings, Luenberger gains, the recursive estimator, a zero integral gain. Here it is
+/// built as a standalone crate; `tests/tests/chain_lockstep.rs` runs the same model's
+/// generated code sample by sample against the runtime.
+const VARIANT_CHAIN: &str = include_str!("../variants/tustin-undamped-chain.plant");
 
 #[test]
 fn every_optional_path_builds_and_the_friction_table_matches_the_runtime() {
@@ -222,7 +195,7 @@ fn every_optional_path_builds_and_the_friction_table_matches_the_runtime() {
     std::fs::write(
         checker.join("Cargo.toml"),
         format!(
-            "[package]\nname = \"checker\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\nvariant-chain-plant = {{ path = {:?} }}\n\n[workspace]\n",
+            "[package]\nname = \"checker\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\ntustin-undamped-chain-plant = {{ path = {:?} }}\n\n[workspace]\n",
             path_text(&generated)
         ),
     )
@@ -230,9 +203,9 @@ fn every_optional_path_builds_and_the_friction_table_matches_the_runtime() {
     std::fs::write(
         checker.join("src/main.rs"),
         "fn main() {\n    for index in 0..=600 {\n        let velocity = -3.0 + 0.01 * index as f64;\n        \
-         println!(\"{velocity:?} {:?}\", variant_chain_plant::identified_friction_torque(velocity));\n    }\n    \
-         let mut controller = variant_chain_plant::Controller::new();\n    \
-         let output = controller.step(&variant_chain_plant::Measurement { current: 0.1, motor_position: 0.2, motor_velocity: 0.3 }, 1.0);\n    \
+         println!(\"{velocity:?} {:?}\", tustin_undamped_chain_plant::identified_friction_torque(velocity));\n    }\n    \
+         let mut controller = tustin_undamped_chain_plant::Controller::new();\n    \
+         let output = controller.step(&tustin_undamped_chain_plant::Measurement { current: 0.1, motor_position: 0.2, motor_velocity: 0.3 }, 1.0);\n    \
          assert!(!output.saturated && output.current_ref.is_finite());\n}\n",
     )
     .expect("main");

@@ -160,6 +160,27 @@ mod tests {
     }
 
     #[test]
+    fn bumpless_start_and_filtered_derivative_under_tustin() {
+        let mut controller =
+            SensorlessPid::new(&pid(0.0, 0.0, 1.0), 1.0, 10.0, 1e-3, Discretization::Tustin)
+                .expect("pid");
+        // The bilinear filter has a feedthrough D' = −g/(1 + g Ts/2), so the start must set
+        // the state to make C' z + D' θ̂ vanish, not merely z = 0: no derivative kick.
+        let start = controller.step(0.0, 0.5, 0.0).error_rate;
+        assert!(start.abs() < 1e-12, "derivative kick {start}");
+        // On a ramp the bilinear filtered derivative settles on exactly −slope: with
+        // s = (2/Ts)(z − 1)/(z + 1), H(z)/(z − 1) → −1/Ts at z = 1, times the ramp's Ts·slope.
+        let mut rate = 0.0;
+        for k in 1..2000 {
+            rate = controller.step(0.0, 0.5 + k as f64 * 1e-3, 0.0).error_rate;
+        }
+        assert!((rate + 1.0).abs() < 1e-9, "{rate}");
+        // `reset` starts bumplessly again, at a different estimate.
+        controller.reset();
+        assert!(controller.step(0.0, -3.0, 0.0).error_rate.abs() < 1e-12);
+    }
+
+    #[test]
     fn saturation_stops_integration_in_the_winding_direction() {
         let mut controller =
             SensorlessPid::new(&pid(10.0, 1.0, 0.0), 1.0, 2.0, 1e-3, Discretization::Zoh)
