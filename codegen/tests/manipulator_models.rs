@@ -1,5 +1,6 @@
 //! Every manipulator model in `models/` (and `models/scaling/`), through the parser: the
-//! generated dynamics source is snapshotted, the operation counts of the published robots
+//! generated crate's public interface is snapshotted (the two-link arm's whole source too),
+//! the operation counts of the published robots
 //! are below the Pinocchio + CppADCodeGen figures, and derivation stays fast.
 
 mod manipulator_fixtures;
@@ -8,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use plantc_codegen::manipulator::{emit_dynamics, operation_counts};
-use plantc_codegen::{EmitOptions, Float, emit::format_items, emit_items};
+use plantc_codegen::{EmitOptions, Float, emit_items};
 use plantc_dsl::ir::{Manipulator, Plant};
 
 fn models_directory() -> PathBuf {
@@ -79,11 +80,46 @@ fn the_model_corpus_holds_the_manipulators_this_file_checks() {
     }
 }
 
-/// The whole manipulator emission (dynamics, observers, controllers) of every model directly
-/// in `models/` (the scaling models in `models/scaling/` are too large to review as snapshots;
-/// their derivation is timed below instead).
+/// The generated crate of every manipulator model directly in `models/` (the scaling models in
+/// `models/scaling/` are timed below instead), as a snapshot a reviewer can read: its public
+/// interface with the documentation, every function body and every constant's value left out
+/// (see [`outline`]).
+///
+/// Why not the whole source: the dynamics of a published robot are thousands of lines of
+/// straight-line arithmetic (the Panda's alone ran to 6 442 lines), which nobody can review
+/// and which would only say "something changed". Whether those lines are *right* is what the
+/// numeric tests check: the generated dynamics against the runtime's RNEA/CRBA and finite
+/// differences (`tests/tests/manipulator_differential.rs`), the observers and controllers in
+/// lockstep with the runtime (`tests/tests/manipulator_observers.rs`,
+/// `manipulator_control_lockstep.rs`), and the operation counts below. The outline catches
+/// what those cannot: a function, field or constant appearing, disappearing or changing type.
+/// The smallest arm's full source is kept as well ([`full_source_of_the_two_link_arm`]), so
+/// the shape of the emitted arithmetic stays reviewable on one model.
 #[test]
-fn generated_source_of_every_manipulator_model() {
+fn public_interface_of_every_manipulator_model() {
+    let mut outlined = 0;
+    for (name, model, source_map) in corpus_manipulators() {
+        let file = emitted_file(&model, &source_map, &name);
+        insta::assert_snapshot!(format!("manipulator_interface_{name}"), outline(file));
+        outlined += 1;
+    }
+    assert!(outlined >= 4, "only {outlined} manipulator models outlined");
+}
+
+/// The whole emission (dynamics, observers, controllers) of the two-link arm, whose dynamics
+/// are small enough to read against their closed form (`models/two-link-arm.plant`).
+#[test]
+fn full_source_of_the_two_link_arm() {
+    let (name, model, source_map) = corpus_manipulators()
+        .into_iter()
+        .find(|(name, _, _)| name == "two-link-arm")
+        .expect("models/two-link-arm.plant");
+    let generated = prettyplease::unparse(&emitted_file(&model, &source_map, &name));
+    insta::assert_snapshot!("manipulator_two-link-arm", generated);
+}
+
+/// Every valid manipulator model directly in `models/`, by file stem, in name order.
+fn corpus_manipulators() -> Vec<(String, plantc_dsl::ir::Model, plantc_dsl::SourceMap)> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(models_directory())
         .map(|entries| {
             entries
@@ -93,32 +129,62 @@ fn generated_source_of_every_manipulator_model() {
         })
         .unwrap_or_default();
     paths.sort();
-    for path in paths
+    paths
         .into_iter()
         .filter(|path| path.extension().is_some_and(|ext| ext == "plant"))
-    {
-        let source = std::fs::read_to_string(&path).expect("readable model");
-        let compiled = plantc_dsl::compile(&source);
-        let Some(model) = compiled.model else {
-            continue;
-        };
-        if !matches!(model.plant, Plant::Manipulator(_)) {
-            continue;
+        .filter_map(|path| {
+            let compiled = plantc_dsl::compile(&std::fs::read_to_string(&path).ok()?);
+            let model = compiled.model?;
+            if !matches!(model.plant, Plant::Manipulator(_)) {
+                return None;
+            }
+            let name = path.file_stem()?.to_string_lossy().into_owned();
+            Some((name, model, compiled.source_map))
+        })
+        .collect()
+}
+
+fn emitted_file(
+    model: &plantc_dsl::ir::Model,
+    source_map: &plantc_dsl::SourceMap,
+    name: &str,
+) -> syn::File {
+    let options = EmitOptions {
+        float: Float::F64,
+        module: true,
+        model_path: format!("models/{name}.plant"),
+    };
+    let tokens = emit_items(model, source_map, &options).expect("the model generates");
+    syn::parse2(tokens).expect("emitted tokens form a file")
+}
+
+/// The file with every function body emptied and every constant's value that is more than a
+/// single literal or name (a table, a computed array) replaced by `_`: the items, their
+/// documentation, signatures, fields and types remain.
+fn outline(mut file: syn::File) -> String {
+    let hide = |value: &mut syn::Expr| {
+        if !matches!(value, syn::Expr::Lit(_) | syn::Expr::Path(_)) {
+            *value = syn::parse_quote!(_);
         }
-        let name = path
-            .file_stem()
-            .map(|stem| stem.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let options = EmitOptions {
-            float: Float::F64,
-            module: true,
-            model_path: format!("models/{name}.plant"),
-        };
-        let tokens =
-            emit_items(&model, &compiled.source_map, &options).expect("the model generates");
-        let generated = format_items(tokens).expect("emitted tokens form a file");
-        insta::assert_snapshot!(format!("manipulator_{name}"), generated);
+    };
+    for item in &mut file.items {
+        match item {
+            syn::Item::Fn(function) => function.block.stmts.clear(),
+            syn::Item::Const(constant) => hide(&mut constant.expr),
+            syn::Item::Static(value) => hide(&mut value.expr),
+            syn::Item::Impl(block) => {
+                for member in &mut block.items {
+                    match member {
+                        syn::ImplItem::Fn(function) => function.block.stmts.clear(),
+                        syn::ImplItem::Const(constant) => hide(&mut constant.expr),
+                        _ => {}
+                    }
+                }
+            }
+            _ => {}
+        }
     }
+    prettyplease::unparse(&file)
 }
 
 /// Pinocchio traced through CppADCodeGen (the figures issue 5 quotes): inverse dynamics, mass
