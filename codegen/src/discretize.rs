@@ -446,4 +446,42 @@ mod tests {
             assert_relative_eq!(modulus, 1.0, max_relative = 1e-14);
         }
     }
+    #[test]
+    fn structural_zeros_follow_the_graph_of_the_continuous_system() {
+        // A cascade s0 → s1 → s2; input 0 drives s0, input 1 nothing, inputs 2 and 3 drive s2;
+        // the output sees s1 only (so s0 through it, never s2) and input 3 passes through D.
+        let system = ContinuousSystem {
+            a: DMatrix::from_row_slice(3, 3, &[-1.0, 0.0, 0.0, 2.0, -1.0, 0.0, 0.0, 3.0, -1.0]),
+            b: DMatrix::from_row_slice(
+                3,
+                4,
+                &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
+            ),
+            c: DMatrix::from_row_slice(1, 3, &[0.0, 1.0, 0.0]),
+            d: DMatrix::from_row_slice(1, 4, &[0.0, 0.0, 0.0, 0.5]),
+        };
+        // Every entry starts as rounding noise; the structurally zero ones must be cleared
+        // and every other one left alone.
+        let mut discrete = DiscreteSystem {
+            phi: DMatrix::from_element(3, 3, 1.0),
+            gamma: DMatrix::from_element(3, 4, 1.0),
+            c: DMatrix::from_element(1, 3, 1.0),
+            d: DMatrix::from_element(1, 4, 1.0),
+        };
+        enforce_structural_zeros(&system, &mut discrete);
+        let phi = [1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0];
+        assert_eq!(discrete.phi, DMatrix::from_row_slice(3, 3, &phi));
+        let gamma = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0];
+        assert_eq!(discrete.gamma, DMatrix::from_row_slice(3, 4, &gamma));
+        assert_eq!(
+            discrete.c,
+            DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]),
+            "the output never sees s2"
+        );
+        assert_eq!(
+            discrete.d,
+            DMatrix::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 1.0]),
+            "only input 0 (through s0, s1) and input 3 (its own feedthrough) reach the output"
+        );
+    }
 }

@@ -246,4 +246,98 @@ mod tests {
         let (phi, c) = oscillator(300.0, 0.1, 1e-3);
         assert_eq!(observability(&phi, &c, 1e-3).0, 2);
     }
+    #[test]
+    fn the_dare_residual_is_the_distance_from_a_solution() {
+        // Scalar: residual = |a² p − a² p² c²/(c² p + r) + q − p| for any p.
+        let (a, c, q, r, p) = (0.9_f64, 2.0_f64, 0.3_f64, 0.5_f64, 1.5_f64);
+        let expected = (a * a * p - a * a * p * p * c * c / (c * c * p + r) + q - p).abs();
+        let residual = dare_residual(
+            &DMatrix::from_element(1, 1, a),
+            &DMatrix::from_element(1, 1, c),
+            &DMatrix::from_element(1, 1, q),
+            r,
+            &DMatrix::from_element(1, 1, p),
+        );
+        assert!(expected > 0.1, "a point far from the solution");
+        assert_relative_eq!(residual, expected, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn without_process_noise_the_dare_solution_is_zero() {
+        // Q = 0: P = 0 solves the DARE exactly (residual 0, accepted at equality).
+        let (phi, c) = oscillator(300.0, 0.1, 1e-3);
+        let p = solve_filter_dare(&phi, &c, &DMatrix::zeros(2, 2), 1e-4).expect("P = 0");
+        assert_eq!(p, DMatrix::zeros(2, 2));
+    }
+
+    #[test]
+    fn a_dare_without_a_symmetric_solution_is_rejected() {
+        // An asymmetric Q: P is symmetric by construction, so the residual keeps Q's
+        // antisymmetric part, ‖(Q − Qᵀ)/2‖ = 0.5·√2, far above 1e-9 ‖P‖.
+        let (phi, c) = oscillator(300.0, 0.1, 1e-3);
+        let q = DMatrix::from_row_slice(2, 2, &[1e-3, 1.0, 0.0, 1e-3]);
+        assert_eq!(solve_filter_dare(&phi, &c, &q, 1e-2), None);
+    }
+
+    #[test]
+    fn pole_placement_refuses_malformed_input() {
+        let ts = 1e-3;
+        let (phi, c) = oscillator(200.0, 0.01, ts);
+        let poles = [(-400.0_f64 * ts).exp(), (-500.0_f64 * ts).exp()];
+        assert_eq!(
+            luenberger_gain(&phi, &c, &poles[..1], ts),
+            None,
+            "too few poles"
+        );
+        let two_rows = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(
+            luenberger_gain(&phi, &two_rows, &poles, ts),
+            None,
+            "two outputs"
+        );
+        let empty = DMatrix::<f64>::zeros(0, 0);
+        assert_eq!(
+            luenberger_gain(&empty, &DMatrix::zeros(1, 0), &[], ts),
+            None,
+            "no state"
+        );
+        // An unobservable plant has no placement.
+        let decoupled = DMatrix::from_row_slice(2, 2, &[0.9, 0.0, 0.0, 0.8]);
+        let first = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        assert_eq!(luenberger_gain(&decoupled, &first, &poles, ts), None);
+    }
+
+    #[test]
+    fn pole_placement_on_six_states_with_spread_poles() {
+        // Three oscillators at 50, 150 and 270 rad/s, all measured through one sum, and poles
+        // from 100 to 2000 rad/s: the scaling by their geometric mean keeps Ackermann's
+        // formula accurate where the raw observability matrix of Φ is nearly singular.
+        let ts = 1e-3;
+        let mut a = DMatrix::<f64>::zeros(6, 6);
+        for (block, omega) in [50.0_f64, 150.0, 270.0].iter().enumerate() {
+            a[(2 * block, 2 * block + 1)] = 1.0;
+            a[(2 * block + 1, 2 * block)] = -omega * omega;
+            a[(2 * block + 1, 2 * block + 1)] = -0.02 * omega;
+        }
+        let phi = (a * ts).exp();
+        let c = DMatrix::from_row_slice(1, 6, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        let rates = [100.0_f64, 180.0, 320.0, 560.0, 1000.0, 2000.0];
+        let poles: Vec<f64> = rates.iter().map(|rate| (-rate * ts).exp()).collect();
+        let gain = luenberger_gain(&phi, &c, &poles, ts).expect("placeable");
+        let error_dynamics = &phi * (DMatrix::identity(6, 6) - &gain * &c);
+        let mut achieved: Vec<f64> = error_dynamics
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| {
+                assert!(z.im.abs() < 1e-6, "a real pole: {z}");
+                z.re
+            })
+            .collect();
+        achieved.sort_by(f64::total_cmp);
+        let mut wanted = poles.clone();
+        wanted.sort_by(f64::total_cmp);
+        for (got, want) in achieved.iter().zip(&wanted) {
+            assert_relative_eq!(*got, *want, max_relative = 1e-6);
+        }
+    }
 }
