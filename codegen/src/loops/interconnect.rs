@@ -194,7 +194,6 @@ impl Interconnection {
         let mut d = DMatrix::<f64>::zeros(n_signals, n_inputs);
         let mut e = DMatrix::<f64>::zeros(n_signals, n_external);
         let mut wiring = DMatrix::<f64>::zeros(n_inputs, n_signals);
-        let mut state_ranges = Vec::with_capacity(self.blocks.len());
         let (mut state_offset, mut input_offset) = (0, 0);
         for block in &self.blocks {
             let system = &block.system;
@@ -238,7 +237,6 @@ impl Interconnection {
                     wiring[(input_offset + input, signal.0)] += weight;
                 }
             }
-            state_ranges.push((block.name.clone(), state_offset..state_offset + states));
             state_offset += states;
             input_offset += inputs;
         }
@@ -266,7 +264,6 @@ impl Interconnection {
                 d: fe,
             },
             externals: self.signals.clone(),
-            state_ranges,
         })
     }
 }
@@ -277,18 +274,12 @@ pub struct Composite {
     /// Inputs: the external signals in creation order; outputs: every signal, by index.
     pub system: DiscreteSystem,
     externals: Vec<Option<usize>>,
-    state_ranges: Vec<(String, std::ops::Range<usize>)>,
 }
 
 impl Composite {
     /// Number of states.
     pub fn n_states(&self) -> usize {
         self.system.phi.nrows()
-    }
-
-    /// The block names with their state index ranges, in the order the blocks were added.
-    pub fn state_ranges(&self) -> &[(String, std::ops::Range<usize>)] {
-        &self.state_ranges
     }
 
     /// The subsystem from the external signals `from` to the signals `to`.
