@@ -729,4 +729,23 @@ mod tests {
         }
         assert_eq!(poles.len(), 3);
     }
+    #[test]
+    fn dimensions_read_as_their_conventional_units() {
+        assert!(Dimension::NONE.is_dimensionless());
+        assert!(!Dimension::LENGTH.is_dimensionless());
+        assert!(!HERTZ.is_dimensionless());
+        for (dimension, spelling) in [
+            (Dimension::mechanical(1, 2, -2, 0), "N*m"),
+            (Dimension::mechanical(1, 1, -2, 0), "N"),
+            (Dimension::mechanical(1, 0, -2, 0), "N/m"),
+            (Dimension::mechanical(1, 0, -1, 0), "N*s/m"),
+            (Dimension::mechanical(1, 2, -3, -2), "Ohm"),
+            (Dimension::mechanical(-1, -2, 2, 1), "A/(N*m)"),
+            (HERTZ, "Hz"),
+        ] {
+            assert_eq!(readable(dimension), spelling, "{dimension}");
+        }
+        // A dimension without a conventional name reads in SI base units.
+        assert_eq!(readable(Dimension::mechanical(0, 3, 0, 0)), "m^3");
+    }
 }
