@@ -734,17 +734,36 @@ mod tests {
         assert!(Dimension::NONE.is_dimensionless());
         assert!(!Dimension::LENGTH.is_dimensionless());
         assert!(!HERTZ.is_dimensionless());
-        for (dimension, spelling) in [
-            (Dimension::mechanical(1, 2, -2, 0), "N*m"),
-            (Dimension::mechanical(1, 1, -2, 0), "N"),
-            (Dimension::mechanical(1, 0, -2, 0), "N/m"),
-            (Dimension::mechanical(1, 0, -1, 0), "N*s/m"),
-            (Dimension::mechanical(1, 2, -3, -2), "Ohm"),
-            (Dimension::mechanical(-1, -2, 2, 1), "A/(N*m)"),
-            (HERTZ, "Hz"),
+        // Every conventional spelling, parsed as a unit, reads back as itself.
+        for spelling in [
+            "N*m",
+            "N",
+            "N/m",
+            "N*s/m",
+            "N*m*s",
+            "N*m/s",
+            "kg*m^2",
+            "N*m/A",
+            "N/A",
+            "V",
+            "Ohm",
+            "A/(N*m)",
+            "1/s",
+            "1/s^2",
+            "m/s",
+            "m/s^2",
+            "A/s",
+            "A*s",
+            "m/(s^2*N)",
+            "Hz",
         ] {
+            let dimension = parse_unit_text(spelling).expect(spelling).dimension;
             assert_eq!(readable(dimension), spelling, "{dimension}");
         }
+        assert_eq!(
+            readable(Dimension::NONE),
+            "no unit (a plain number or an angle)"
+        );
         // A dimension without a conventional name reads in SI base units.
         assert_eq!(readable(Dimension::mechanical(0, 3, 0, 0)), "m^3");
     }
