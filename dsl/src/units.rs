@@ -767,4 +767,31 @@ mod tests {
         // A dimension without a conventional name reads in SI base units.
         assert_eq!(readable(Dimension::mechanical(0, 3, 0, 0)), "m^3");
     }
+    #[test]
+    fn a_written_power_is_bounded_even_on_a_dimensionless_unit() {
+        assert_eq!(
+            parse_unit_text("m^99").expect("m^99").dimension,
+            Dimension([0, 99, 0, 0, 0, 0])
+        );
+        assert!(parse_unit_text("m^-99").is_ok());
+        assert!(parse_unit_text("m^100").is_err());
+        // rad^100 has no dimension to overflow: the written power itself is out of range.
+        assert!(parse_unit_text("rad^100").is_err());
+        assert!(parse_unit_text("rad^99").is_ok());
+    }
+
+    #[test]
+    fn suggestions_offer_common_prefixed_units_first() {
+        let names = unit_names();
+        assert_eq!(&names[..3], ["mm", "cm", "km"]);
+        for expected in ["kHz", "mrad", "deg", "rpm", "Ohm", "us", "GN", "pm"] {
+            assert!(names.iter().any(|name| name == expected), "{expected}");
+        }
+        // Units that take no prefix are offered only bare; non-ASCII prefixes are not offered.
+        assert!(
+            !names
+                .iter()
+                .any(|name| name == "kdeg" || name.starts_with('µ'))
+        );
+    }
 }
