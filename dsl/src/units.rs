@@ -794,4 +794,43 @@ mod tests {
                 .any(|name| name == "kdeg" || name.starts_with('µ'))
         );
     }
+    #[test]
+    fn every_expectation_has_the_dimension_of_its_spelling() {
+        for expected in [
+            expect::TIME,
+            expect::RATE,
+            expect::ANGULAR_RATE,
+            expect::ROTARY_INERTIA,
+            expect::MASS,
+            expect::LENGTH,
+            expect::TORQUE,
+            expect::FORCE,
+            expect::TORQUE_CONSTANT,
+            expect::FORCE_CONSTANT,
+            expect::BACK_EMF,
+            expect::SPEED_CONSTANT,
+            expect::ROTARY_DAMPING,
+            expect::LINEAR_DAMPING,
+            expect::ROTARY_STIFFNESS,
+            expect::VELOCITY,
+            expect::ACCELERATION,
+            expect::CURRENT,
+            expect::PID_KP,
+            expect::PID_KI,
+            expect::PID_KD,
+            expect::PER_SECOND_SQUARED,
+            expect::PER_SECOND,
+            expect::FORCE_GAIN,
+        ] {
+            let parsed = parse_unit_text(expected.spelling).expect(expected.spelling);
+            assert_eq!(
+                parsed.dimension, expected.dimension,
+                "{}",
+                expected.spelling
+            );
+        }
+        for plain in [expect::NUMBER, expect::ANGLE] {
+            assert!(plain.dimension.is_dimensionless());
+        }
+    }
 }
