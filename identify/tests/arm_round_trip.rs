@@ -40,7 +40,7 @@ fn sweeps_recover_gravity_within_1_percent_and_friction_within_3_percent() {
         let name = format!("constant-velocity-sweep-j{joint}");
         let outcome = scenario::run_against(model(&nominal), model(&truth), &name, &options)
             .expect("the sweep runs");
-        true_gravity.push(outcome.summary["gravity_amplitude_true"]);
+        true_gravity.push(outcome.summary["gravity_amplitude_true_nm"]);
         logs.push(LogInput {
             name: format!("{name}.csv"),
             bytes: outcome.trace.to_csv().into_bytes(),

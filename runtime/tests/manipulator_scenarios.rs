@@ -52,6 +52,17 @@ fn figure(summary: &Summary, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("summary lacks {key}: {summary:?}"))
 }
 
+/// The figure `stem_<unit>` of a summary whose names end in their unit (`rad`, `m`,
+/// `rad_per_s`, `m_per_s`, `nm`, `n`): exactly one must be there.
+fn with_unit(summary: &Summary, stem: &str) -> f64 {
+    let found: Vec<f64> = ["rad", "m", "rad_per_s", "m_per_s", "nm", "n"]
+        .iter()
+        .filter_map(|unit| summary.get(&format!("{stem}_{unit}")).copied())
+        .collect();
+    assert_eq!(found.len(), 1, "{stem}_<unit> in {summary:?}");
+    found[0]
+}
+
 /// A manipulator model of `models/`, compiled by the front end.
 fn model_file(file_name: &str) -> Model {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -85,29 +96,29 @@ fn manipulator_model_files() -> Vec<String> {
 
 fn check_constant_velocity(model: &Model, name: &str, summary: &Summary, realistic: bool) {
     let label = format!("{} {name} (realistic: {realistic})", model.name);
-    let velocity = figure(summary, "velocity_command");
+    let velocity = with_unit(summary, "velocity_command");
     // Measured ≤ 2.6e-3·ω (UR5 joint 1 just after the ramp) and ≤ 1.4e-3·ω realistic.
     assert!(
-        figure(summary, "velocity_rms_error") < 5e-3 * velocity,
+        with_unit(summary, "velocity_error_rms") < 5e-3 * velocity,
         "{label}: {summary:?}"
     );
-    let friction_true = figure(summary, "friction_true");
+    let friction_true = with_unit(summary, "friction_true");
     if !realistic {
         // The estimate lags the truth by 1/g: the RMS error of a sinusoid A cos(ωt) through
         // LPF_g is about A ω/(g √2) ≈ 0.0035 A here. Measured ≤ 0.3 N·m (UR5 joint 2).
         let amplitude = summary
-            .get("gravity_amplitude_true")
+            .get("gravity_amplitude_true_nm")
             .copied()
             .unwrap_or(0.0);
         let scale = amplitude + friction_true.abs();
         assert!(
-            figure(summary, "disturbance_rms_error") < 0.01 * scale + 0.01,
+            with_unit(summary, "disturbance_error_rms") < 0.01 * scale + 0.01,
             "{label}: {summary:?}"
         );
     }
-    let prismatic = summary.contains_key("gravity_constant_true");
-    let span = figure(summary, "fit_span");
-    if let Some(&amplitude) = summary.get("gravity_amplitude_true") {
+    let prismatic = summary.contains_key("gravity_constant_true_n");
+    let span = with_unit(summary, "fit_span");
+    if let Some(&amplitude) = summary.get("gravity_amplitude_true_nm") {
         if amplitude > 1.0 && span >= MIN_CHECKED_GRAVITY_SPAN {
             // Over a full sweep: paper-reproduction target of 2 %, measured ≤ 1.2e-4.
             let bound = if span >= MIN_CHECKED_FIT_SPAN {
@@ -116,7 +127,7 @@ fn check_constant_velocity(model: &Model, name: &str, summary: &Summary, realist
                 REDUCED_GRAVITY_BOUND
             };
             assert!(
-                figure(summary, "gravity_amplitude_relative_error") < bound,
+                figure(summary, "gravity_amplitude_error_relative") < bound,
                 "{label}: gravity {summary:?}"
             );
         }
@@ -126,7 +137,7 @@ fn check_constant_velocity(model: &Model, name: &str, summary: &Summary, realist
     }
     // Measured ≤ 0.2 % on full sweeps (two-link, realistic) and 0.03 % (prismatic, noise-free).
     assert!(
-        figure(summary, "friction_error") <= 0.02 * friction_true.abs() + 0.005,
+        with_unit(summary, "friction_error") <= 0.02 * friction_true.abs() + 0.005,
         "{label}: friction {summary:?}"
     );
 }
@@ -145,12 +156,12 @@ fn check_force_step(model: &Model, summary: &Summary, realistic: bool) {
         "{label}: {summary:?}"
     );
     assert!(
-        (figure(summary, "final_force_true") + 10.0).abs() < 0.2,
+        (figure(summary, "final_force_true_n") + 10.0).abs() < 0.2,
         "{label}: {summary:?}"
     );
     // Measured 0.079–0.155 s.
     assert!(
-        figure(summary, "settling_time") < 0.25,
+        figure(summary, "settling_time_5pct_s") < 0.25,
         "{label}: {summary:?}"
     );
     // From the step on, measured 0.9972–0.9992 (the estimator's lag over the force's rise).
@@ -185,12 +196,58 @@ fn check_force_sine(model: &Model, summary: &Summary, realistic: bool) {
     );
 }
 
+fn check_joint_step(model: &Model, name: &str, summary: &Summary) {
+    let label = format!("{} {name}: {summary:?}", model.name);
+    assert_eq!(figure(summary, "settled"), 1.0, "{label}");
+    let step = with_unit(summary, "step");
+    // The loop with the model's observer against the ideal `ë + k_v ė + k_p e = 0`: measured
+    // within 7.2 % (Panda joints 5 and 7: 0.270 s against 0.291 s) on every model; the bound
+    // leaves room for the observer's lag and the sample delay, and fails a loop whose
+    // bandwidth is 30 % off.
+    let ratio =
+        figure(summary, "settling_time_2pct_s") / figure(summary, "settling_time_predicted_2pct_s");
+    assert!((ratio - 1.0).abs() < 0.15, "{label}");
+    // Measured ≤ 0.69 % (UR5 wrist 3) over the ideal loop's 0 % (the shipped gains are
+    // critically damped).
+    assert!(
+        figure(summary, "overshoot_percent") < figure(summary, "overshoot_predicted_percent") + 2.0,
+        "{label}"
+    );
+    // Measured ≤ 0.07 % of the step.
+    assert!(
+        with_unit(summary, "steady_state_error") < 0.01 * step,
+        "{label}"
+    );
+    // The held joints feel the stepped one through the mass matrix until the observers
+    // reject it: measured ≤ 4.5 % of the step (three-DOF shoulder) after the step.
+    assert!(
+        with_unit(summary, "held_joints_deviation_max") < 0.1 * step,
+        "{label}"
+    );
+}
+
+fn check_trajectory(model: &Model, manipulator_joints: &[String], summary: &Summary) {
+    let label = format!("{} trajectory: {summary:?}", model.name);
+    assert!(figure(summary, "move_time_s") >= 1.0, "{label}");
+    for joint in manipulator_joints {
+        let displacement = with_unit(summary, &format!("{joint}.displacement")).abs();
+        // Measured ≤ 0.7 % of the move (three-DOF elbow, noise-free).
+        assert!(
+            with_unit(summary, &format!("{joint}.tracking_error_max")) < 0.02 * displacement,
+            "{label}"
+        );
+    }
+}
+
 fn run_every_scenario(model: &Model, realistic: bool) {
     let manipulator = manipulator_of(model).expect("manipulator");
     for info in scenarios::list_for(manipulator) {
         let duration = match info.name {
             "force-step" => FORCE_STEP_DURATION,
             "force-sine" => FORCE_SINE_DURATION,
+            // The step and the trajectory run their whole default: their figures are about
+            // the end of the run.
+            name if name.starts_with("joint-step-") || name == "trajectory" => info.duration,
             _ => CONSTANT_VELOCITY_DURATION,
         };
         let outcome = run(model, info.name, Some(duration), realistic);
@@ -233,6 +290,15 @@ fn run_every_scenario(model: &Model, realistic: bool) {
             // The sweeps are logs for `plantc identify`; what they yield is checked by
             // identify/tests/arm_round_trip.rs.
             name if name.starts_with("constant-velocity-sweep-") => {}
+            name if name.starts_with("joint-step-") => check_joint_step(model, name, summary),
+            "trajectory" => {
+                let joints: Vec<String> = manipulator
+                    .joints
+                    .iter()
+                    .map(|joint| joint.name.clone())
+                    .collect();
+                check_trajectory(model, &joints, summary);
+            }
             name => check_constant_velocity(model, name, summary, realistic),
         }
     }
@@ -290,13 +356,13 @@ fn three_dof_direct_drive_gravity_matches_the_hand_derivation() {
         let outcome = run(&model, name, Some(CONSTANT_VELOCITY_DURATION), false);
         let summary = &outcome.summary;
         // The model's truth (the runtime's gravity torque) agrees to rounding.
-        let truth = figure(summary, "gravity_amplitude_true");
+        let truth = figure(summary, "gravity_amplitude_true_nm");
         assert!(
             (truth - expected).abs() < 1e-9 * expected,
             "{name}: {summary:?}"
         );
         // The amplitude fitted to the simulated arm's observer estimate, over 0.9 rad.
-        let fitted = figure(summary, "gravity_amplitude_fit");
+        let fitted = figure(summary, "gravity_amplitude_fit_nm");
         assert!(
             (fitted - expected).abs() < REDUCED_GRAVITY_BOUND * expected,
             "{name}: {summary:?}"
@@ -326,16 +392,17 @@ fn two_link_full_sweeps_with_realistic_sensors_recover_gravity_and_friction() {
             "{name} full sweep, realistic: {}",
             serde_json::to_string(summary).expect("json")
         );
-        assert!(figure(summary, "fit_span") > MIN_CHECKED_FIT_SPAN);
+        assert!(with_unit(summary, "fit_span") > MIN_CHECKED_FIT_SPAN);
         // The shared checks, friction included (the reduced runs of `run_every_scenario`
         // sweep too little of a revolute joint to reach it).
         check_constant_velocity(&model, name, summary, true);
         assert!(
-            figure(summary, "friction_relative_error") < 0.02,
+            figure(summary, "friction_error_relative") < 0.02,
             "{name}: {summary:?}"
         );
         assert!(
-            (figure(summary, "gravity_phase_fit") - figure(summary, "gravity_phase_true")).abs()
+            (figure(summary, "gravity_phase_fit_rad") - figure(summary, "gravity_phase_true_rad"))
+                .abs()
                 < 0.02
         );
     }
@@ -425,7 +492,7 @@ fn progress_is_reported_up_to_completion() {
 }
 
 #[test]
-fn list_for_two_link_arm_has_both_joints_and_both_force_scenarios() {
+fn list_for_two_link_arm_has_every_joint_scenario_and_both_force_scenarios() {
     let model = two_link_arm();
     let listed = scenarios::list_for(manipulator_of(&model).expect("manipulator"));
     let names: Vec<&str> = listed.iter().map(|info| info.name).collect();
@@ -436,6 +503,9 @@ fn list_for_two_link_arm_has_both_joints_and_both_force_scenarios() {
             "constant-velocity-j2",
             "constant-velocity-sweep-j1",
             "constant-velocity-sweep-j2",
+            "joint-step-j1",
+            "joint-step-j2",
+            "trajectory",
             "force-step",
             "force-sine"
         ]
@@ -467,7 +537,10 @@ fn models_without_a_force_controller_list_no_force_scenarios() {
             "constant-velocity-j1",
             "constant-velocity-j2",
             "constant-velocity-sweep-j1",
-            "constant-velocity-sweep-j2"
+            "constant-velocity-sweep-j2",
+            "joint-step-j1",
+            "joint-step-j2",
+            "trajectory"
         ]
     );
     let options = RunOptions {

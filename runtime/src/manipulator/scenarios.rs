@@ -12,6 +12,10 @@
 //!   (pushing along its negative direction, `−y` for the two-link arm) with position control
 //!   on the position axes (a `+x` move). See [`force`].
 //! * `force-sine`: the same wall, a sinusoidal force reference.
+//! * `joint-step-jN`: a position step of joint `N`, the others held; settling time and
+//!   overshoot against the ideal loop `ë + k_v ė + k_p e = 0`. See [`joint_step`].
+//! * `trajectory`: every joint follows a minimum-jerk move out and back at once; tracking
+//!   errors per joint. See [`trajectory`].
 //! * `constant-velocity-sweep-jN`: the identification experiment of Murakami, Yu & Ohnishi §C (Fig. 8, Tables
 //!   II–III): joint `N` moves at every velocity of a list, both signs, the others held; the
 //!   log `plantc identify --experiment constant-velocity` reads. See [`velocity_sweep`].
@@ -24,18 +28,21 @@
 //! The simulated plant may be another model's of the same structure (`plantc simulate
 //! --truth`, [`run_against`]); observers, controllers and every experiment come from the model.
 //!
-//! A model runs the subset [`list_for`] returns: constant-velocity tests need a disturbance
-//! observer and an acceleration controller, force scenarios a force controller, a torque
+//! A model runs the subset [`list_for`] returns: constant-velocity tests, sweeps, joint steps
+//! and the trajectory need a disturbance observer and an acceleration controller, force scenarios a force controller, a torque
 //! estimator and a translational force axis.
 
 pub mod constant_velocity;
 pub mod force;
+mod joint_motion;
+pub mod joint_step;
+pub mod trajectory;
 pub mod velocity_sweep;
 
-use plantc_dsl::ir::{Manipulator, Model, TaskAxis};
+use plantc_dsl::ir::{JointKind, Manipulator, Model, TaskAxis};
 
 use super::Arm;
-use crate::scenario::{Outcome, RunOptions, ScenarioError, ScenarioInfo};
+use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, ScenarioInfo, Series};
 
 /// Scenario names of the constant-velocity tests of joints 1 … 12 (names must be `'static`).
 const CONSTANT_VELOCITY_NAMES: [&str; 12] = [
@@ -71,6 +78,32 @@ const SWEEP_NAMES: [&str; 12] = [
     "constant-velocity-sweep-j12",
 ];
 
+/// Scenario names of the joint steps of joints 1 … 12.
+const STEP_NAMES: [&str; 12] = [
+    "joint-step-j1",
+    "joint-step-j2",
+    "joint-step-j3",
+    "joint-step-j4",
+    "joint-step-j5",
+    "joint-step-j6",
+    "joint-step-j7",
+    "joint-step-j8",
+    "joint-step-j9",
+    "joint-step-j10",
+    "joint-step-j11",
+    "joint-step-j12",
+];
+
+const STEP_DESCRIPTION: &str = "position step of one joint under acceleration control, the others held; settling and overshoot against the ideal loop";
+
+/// `trajectory` entry (nominal duration: a one-second move out and back).
+pub const TRAJECTORY: ScenarioInfo = ScenarioInfo {
+    name: "trajectory",
+    description: "every joint follows a minimum-jerk move out and back under acceleration control; tracking errors per joint",
+    duration: constant_velocity::HOLD_TIME
+        + 2.0 * (trajectory::MIN_MOVE_TIME + trajectory::DWELL_TIME),
+};
+
 const SWEEP_DESCRIPTION: &str = "identification experiment: one joint at every velocity of a list, both signs, the others held (gravity, friction table)";
 
 /// `force-step` entry.
@@ -87,8 +120,8 @@ pub const FORCE_SINE: ScenarioInfo = ScenarioInfo {
     duration: force::SINE_DEFAULT_DURATION,
 };
 
-/// Every scenario name this module knows (constant-velocity tests for up to 12 joints and
-/// both force scenarios), with nominal durations. A particular model runs the subset
+/// Every scenario name this module knows (the per-joint scenarios for up to 12 joints, the
+/// trajectory and both force scenarios), with nominal durations. A particular model runs the subset
 /// [`list_for`] returns, whose durations are that model's defaults.
 pub fn list() -> Vec<ScenarioInfo> {
     CONSTANT_VELOCITY_NAMES
@@ -103,7 +136,12 @@ pub fn list() -> Vec<ScenarioInfo> {
             description: SWEEP_DESCRIPTION,
             duration: constant_velocity::NOMINAL_DURATION,
         }))
-        .chain([FORCE_STEP, FORCE_SINE])
+        .chain(STEP_NAMES.iter().map(|&name| ScenarioInfo {
+            name,
+            description: STEP_DESCRIPTION,
+            duration: constant_velocity::HOLD_TIME + joint_step::MIN_RESPONSE_TIME,
+        }))
+        .chain([TRAJECTORY, FORCE_STEP, FORCE_SINE])
         .collect()
 }
 
@@ -127,6 +165,19 @@ pub fn list_for(manipulator: &Manipulator) -> Vec<ScenarioInfo> {
                 duration: velocity_sweep::Sweep::new(&arm, manipulator, joint_idx).duration(),
             });
         }
+        for (joint_idx, &name) in STEP_NAMES.iter().enumerate().take(arm.dof()) {
+            if let Some(step) = joint_step::Step::new(&arm, manipulator, joint_idx) {
+                scenarios.push(ScenarioInfo {
+                    name,
+                    description: STEP_DESCRIPTION,
+                    duration: step.default_duration(),
+                });
+            }
+        }
+        scenarios.push(ScenarioInfo {
+            duration: trajectory::Trajectory::new(&arm, manipulator).duration(),
+            ..TRAJECTORY
+        });
     }
     if force_scenarios_supported(manipulator) {
         scenarios.push(FORCE_STEP);
@@ -213,6 +264,12 @@ pub fn run_against(
     if let Some(joint_idx) = SWEEP_NAMES.iter().position(|&known| known == name) {
         return velocity_sweep::run(model, arms, arm, joint_idx, duration, options);
     }
+    if let Some(joint_idx) = STEP_NAMES.iter().position(|&known| known == name) {
+        return joint_step::run(model, arms, arm, joint_idx, duration, options);
+    }
+    if name == TRAJECTORY.name {
+        return trajectory::run(model, arms, arm, duration, options);
+    }
     let profile = if name == FORCE_STEP.name {
         force::Profile::Step
     } else {
@@ -234,7 +291,9 @@ pub struct Arms<'a> {
 pub(crate) fn joint_columns(manipulator: &Manipulator) -> Vec<(String, String)> {
     let mut columns = Vec::new();
     for joint in &manipulator.joints {
-        let (position, velocity, _) = joint_units(joint.kind);
+        let JointUnits {
+            position, velocity, ..
+        } = JointUnits::of(joint.kind);
         let name = &joint.name;
         columns.push((format!("{name}.position"), position.into()));
         columns.push((format!("{name}.velocity"), velocity.into()));
@@ -276,13 +335,55 @@ pub(crate) fn trace_with_columns(columns: &[(String, String)]) -> crate::trace::
     )
 }
 
-/// Unit of a joint's position, velocity and effort.
-pub(crate) fn joint_units(
-    kind: plantc_dsl::ir::JointKind,
-) -> (&'static str, &'static str, &'static str) {
-    match kind {
-        plantc_dsl::ir::JointKind::Revolute => ("rad", "rad/s", "N*m"),
-        plantc_dsl::ir::JointKind::Prismatic => ("m", "m/s", "N"),
+/// The units of a joint's position, velocity and effort, as trace columns write them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct JointUnits {
+    pub position: &'static str,
+    pub velocity: &'static str,
+    pub effort: &'static str,
+}
+
+impl JointUnits {
+    /// `rad`, `rad/s`, `N*m` for a revolute joint; `m`, `m/s`, `N` for a prismatic one.
+    pub(crate) fn of(kind: JointKind) -> Self {
+        match kind {
+            JointKind::Revolute => JointUnits {
+                position: "rad",
+                velocity: "rad/s",
+                effort: "N*m",
+            },
+            JointKind::Prismatic => JointUnits {
+                position: "m",
+                velocity: "m/s",
+                effort: "N",
+            },
+        }
+    }
+}
+
+/// The suffix of a summary figure in `unit`: `N*m` → `nm`, `rad/s` → `rad_per_s`, `A` → `a`
+/// (the convention of every scenario's summary: the unit ends the name).
+pub(crate) fn unit_suffix(unit: &str) -> String {
+    unit.to_lowercase().replace('*', "").replace('/', "_per_")
+}
+
+/// The "reference vs response" figure of one joint's `quantity` (`position` or `velocity`),
+/// drawn from the columns `<joint>.<quantity>_true` and `<joint>.<quantity>_command`.
+pub(crate) fn tracking_plot(joint: &str, quantity: &str, unit: &str) -> PlotSpec {
+    PlotSpec {
+        file_name: format!("{quantity}.png"),
+        title: format!("{joint} {quantity}: reference vs response"),
+        y_label: format!("{quantity} [{unit}]"),
+        series: vec![
+            Series::truth(
+                format!("{joint}.{quantity}_true"),
+                format!("{joint} {quantity}"),
+            ),
+            Series::reference(
+                format!("{joint}.{quantity}_command"),
+                format!("{joint} {quantity} reference"),
+            ),
+        ],
     }
 }
 

@@ -15,26 +15,25 @@
 //! fit is compared with. A prismatic joint's gravity torque is constant, so only the constant
 //! `g_N + f_N(ω)` is fitted.
 //!
-//! Summary (SI units; the fit uses samples from [`SETTLE_TIME`] after the ramp on):
-//! `fit_samples`, `fit_span` (distance the joint travelled inside the fit window),
-//! `gravity_amplitude_fit/true/relative_error`, `gravity_phase_fit/true`,
-//! `friction_fit/true/error`, `disturbance_rms_error` and `disturbance_max_error` (DOB estimate
-//! vs the true `K_tn I − J_n q̈`), `disturbance_rms_error_vs_prediction`,
-//! `velocity_rms_error`.
+//! Summary (each name ends in its unit: `nm` N·m, `rad`, `rad_per_s`; `n`, `m`, `m_per_s` for a
+//! prismatic joint; the fit uses samples from [`SETTLE_TIME`] after the ramp on):
+//! `joint_number`, `velocity_command_rad_per_s`, `fit_samples`, `fit_span_rad` (distance the
+//! joint travelled inside the fit window), `gravity_amplitude_fit_nm`,
+//! `gravity_amplitude_true_nm`, `gravity_amplitude_error_relative`, `gravity_phase_fit_rad`,
+//! `gravity_phase_true_rad`, `friction_fit_nm`, `friction_true_nm`, `friction_error_nm`,
+//! `friction_error_relative`, `disturbance_error_rms_nm` and `disturbance_error_max_nm` (DOB
+//! estimate vs the true `K_tn I − J_n q̈`), `disturbance_error_rms_vs_prediction_nm`,
+//! `velocity_error_rms_rad_per_s`.
 
 use std::f64::consts::PI;
 
 use plantc_dsl::ir::{JointKind, Manipulator, Model};
 
-use super::{
-    Arms, joint_columns, joint_row, joint_units, numerical_failure, report_progress,
-    trace_with_columns,
-};
+use super::joint_motion::{JointMotion, one_joint_moving};
+use super::{Arms, JointUnits, tracking_plot, unit_suffix};
 use crate::friction::friction_torque;
 use crate::manipulator::Arm;
 use crate::manipulator::analysis::{fit_sinusoid_with_offset, max_abs_error, rms, rms_error};
-use crate::manipulator::control::{JointAccelerationController, JointReference};
-use crate::manipulator::simulation::ArmSimulation;
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, Series};
 use crate::trace::Summary;
 
@@ -170,136 +169,130 @@ pub fn run(
 ) -> Result<Outcome, ScenarioError> {
     let arm = arms.model;
     let plan = Plan::new(arm, manipulator, joint_idx);
-    let mut controller = JointAccelerationController::new(model, arm, manipulator)
-        .map_err(|missing| ScenarioError::Unsupported(format!("the model has no {}", missing.0)))?;
-    let mut simulation = ArmSimulation::new(
-        arms.truth,
-        &plan.initial_positions,
-        model.sample_time,
-        options.realistic_sensors,
-        options.seed,
-    );
-    let n_joints = arm.dof();
     // The truth's friction and gravity are what the fit is compared with.
     let moving = &arms.truth.joints()[joint_idx];
-    let (position_unit, velocity_unit, effort_unit) = joint_units(moving.kind);
-    let number = joint_idx + 1;
-    let joint_name = &manipulator.joints[joint_idx].name;
-    let mut columns: Vec<(String, String)> = vec![("time".into(), "s".into())];
-    columns.extend(joint_columns(manipulator));
-    for (suffix, unit) in [
-        ("position_command", position_unit),
-        ("velocity_command", velocity_unit),
-        ("disturbance_estimate", effort_unit),
-        ("disturbance_true", effort_unit),
-        ("disturbance_predicted", effort_unit),
-    ] {
-        columns.push((format!("{joint_name}.{suffix}"), unit.into()));
-    }
-    let mut trace = trace_with_columns(&columns);
+    let units = JointUnits::of(moving.kind);
+    let joint = &manipulator.joints[joint_idx].name;
+    let columns: Vec<(String, String)> = [
+        ("position_command", units.position),
+        ("velocity_command", units.velocity),
+        ("disturbance_estimate", units.effort),
+        ("disturbance_true", units.effort),
+        ("disturbance_predicted", units.effort),
+    ]
+    .iter()
+    .map(|(suffix, unit)| (format!("{joint}.{suffix}"), (*unit).to_owned()))
+    .collect();
 
     let (gravity_cosine, gravity_sine) = true_gravity_coefficients(arms.truth, &plan);
     let friction_true = friction_torque(&moving.friction, plan.velocity);
-    let total_steps = (duration / model.sample_time).round() as usize;
-    let mut fit_angles = Vec::new();
-    let mut fit_estimates = Vec::new();
-    let mut fit_truths = Vec::new();
-    let mut fit_predictions = Vec::new();
-    let mut fit_velocity_errors = Vec::new();
-    for step in 0..total_steps {
-        let time = step as f64 * model.sample_time;
-        let measurement = simulation.measure();
-        let (position_command, velocity_command, acceleration_command) = plan.reference(time);
-        let mut reference = JointReference {
-            position: plan.initial_positions.clone(),
-            velocity: vec![0.0; n_joints],
-            acceleration: vec![0.0; n_joints],
-        };
-        reference.position[joint_idx] = position_command;
-        reference.velocity[joint_idx] = velocity_command;
-        reference.acceleration[joint_idx] = acceleration_command;
-        let output = controller.step(arm, &measurement, &reference);
-        let true_positions = simulation.positions();
-        let true_velocities = simulation.velocities();
-        let true_accelerations = simulation.accelerations();
-        let held_current = simulation.currents()[joint_idx];
-        let nominal = &arm.joints()[joint_idx].motor;
-        let disturbance_true = nominal.nominal_torque_constant * held_current
-            - nominal.nominal_inertia * true_accelerations[joint_idx];
-        let moving_position = true_positions[joint_idx];
-        let disturbance_predicted = match moving.kind {
-            JointKind::Revolute => {
-                gravity_cosine * moving_position.cos() + gravity_sine * moving_position.sin()
+    let nominal = &arm.joints()[joint_idx].motor;
+    let mut fit = FitSamples::default();
+    let motion = JointMotion {
+        model,
+        arms,
+        manipulator,
+        initial_positions: &plan.initial_positions,
+        duration,
+        options,
+    };
+    let trace = motion.run(
+        &columns,
+        |time| one_joint_moving(&plan.initial_positions, joint_idx, plan.reference(time)),
+        |period| {
+            let simulation = period.simulation;
+            let disturbance_true = nominal.nominal_torque_constant
+                * simulation.currents()[joint_idx]
+                - nominal.nominal_inertia * simulation.accelerations()[joint_idx];
+            let moving_position = simulation.positions()[joint_idx];
+            let disturbance_predicted = match moving.kind {
+                JointKind::Revolute => {
+                    gravity_cosine * moving_position.cos() + gravity_sine * moving_position.sin()
+                }
+                JointKind::Prismatic => gravity_cosine,
+            } + friction_true;
+            let disturbance_estimate = period.output.disturbance[joint_idx];
+            if plan.in_fit_window(period.time) {
+                fit.angles.push(period.measurement.positions[joint_idx]);
+                fit.estimates.push(disturbance_estimate);
+                fit.truths.push(disturbance_true);
+                fit.predictions.push(disturbance_predicted);
+                fit.velocity_errors
+                    .push(simulation.velocities()[joint_idx] - plan.velocity);
             }
-            JointKind::Prismatic => gravity_cosine,
-        } + friction_true;
-        let disturbance_estimate = output.disturbance[joint_idx];
-        let mut row = vec![time];
-        row.extend(joint_row(
-            &measurement,
-            &true_positions,
-            &true_velocities,
-            output.current_reference.as_slice(),
-        ));
-        row.extend([
-            position_command,
-            velocity_command,
-            disturbance_estimate,
-            disturbance_true,
-            disturbance_predicted,
-        ]);
-        trace.push(row);
-        if plan.in_fit_window(time) {
-            fit_angles.push(measurement.positions[joint_idx]);
-            fit_estimates.push(disturbance_estimate);
-            fit_truths.push(disturbance_true);
-            fit_predictions.push(disturbance_predicted);
-            fit_velocity_errors.push(true_velocities[joint_idx] - plan.velocity);
-        }
-        simulation
-            .advance(&output.current_reference)
-            .map_err(numerical_failure)?;
-        report_progress(options, step, total_steps);
-    }
+            vec![
+                period.reference.position[joint_idx],
+                period.reference.velocity[joint_idx],
+                disturbance_estimate,
+                disturbance_true,
+                disturbance_predicted,
+            ]
+        },
+    )?;
 
+    let (position, velocity, effort) = (
+        unit_suffix(units.position),
+        unit_suffix(units.velocity),
+        unit_suffix(units.effort),
+    );
     let mut summary = Summary::new();
-    summary.insert("joint".into(), number as f64);
-    summary.insert("velocity_command".into(), plan.velocity);
-    summary.insert("fit_samples".into(), fit_angles.len() as f64);
-    if let (Some(first), Some(last)) = (fit_angles.first(), fit_angles.last()) {
-        summary.insert("fit_span".into(), (last - first).abs());
+    summary.insert("joint_number".into(), (joint_idx + 1) as f64);
+    summary.insert(format!("velocity_command_{velocity}"), plan.velocity);
+    summary.insert("fit_samples".into(), fit.angles.len() as f64);
+    if let (Some(first), Some(last)) = (fit.angles.first(), fit.angles.last()) {
+        summary.insert(format!("fit_span_{position}"), (last - first).abs());
     }
-    summary.insert("friction_true".into(), friction_true);
-    if !fit_angles.is_empty() {
+    summary.insert(format!("friction_true_{effort}"), friction_true);
+    if !fit.angles.is_empty() {
         summary.insert(
-            "disturbance_rms_error".into(),
-            rms_error(&fit_estimates, &fit_truths),
+            format!("disturbance_error_rms_{effort}"),
+            rms_error(&fit.estimates, &fit.truths),
         );
         summary.insert(
-            "disturbance_max_error".into(),
-            max_abs_error(&fit_estimates, &fit_truths),
+            format!("disturbance_error_max_{effort}"),
+            max_abs_error(&fit.estimates, &fit.truths),
         );
         summary.insert(
-            "disturbance_rms_error_vs_prediction".into(),
-            rms_error(&fit_estimates, &fit_predictions),
+            format!("disturbance_error_rms_vs_prediction_{effort}"),
+            rms_error(&fit.estimates, &fit.predictions),
         );
-        summary.insert("velocity_rms_error".into(), rms(&fit_velocity_errors));
+        summary.insert(
+            format!("velocity_error_rms_{velocity}"),
+            rms(&fit.velocity_errors),
+        );
     }
     insert_fit(
         &mut summary,
         moving.kind,
-        &fit_angles,
-        &fit_estimates,
+        &fit,
         (gravity_cosine, gravity_sine),
         friction_true,
     );
-    let joint = joint_name;
+    Ok(Outcome {
+        trace,
+        summary,
+        plots: plots(joint, &units),
+    })
+}
+
+/// The samples of the fit window.
+#[derive(Default)]
+struct FitSamples {
+    angles: Vec<f64>,
+    estimates: Vec<f64>,
+    truths: Vec<f64>,
+    predictions: Vec<f64>,
+    velocity_errors: Vec<f64>,
+}
+
+/// The figures of a constant-velocity run of `joint`.
+fn plots(joint: &str, units: &JointUnits) -> Vec<PlotSpec> {
     let disturbance_true = format!("{joint}.disturbance_true");
-    let plots = vec![
+    vec![
         PlotSpec {
             file_name: "disturbance.png".into(),
             title: format!("{joint} disturbance: estimate vs truth vs A cos(q + phi) + f"),
-            y_label: format!("torque [{effort_unit}]"),
+            y_label: format!("torque [{}]", units.effort),
             series: vec![
                 Series::truth(&disturbance_true, format!("{joint} disturbance, true")),
                 Series::reference(
@@ -313,73 +306,41 @@ pub fn run(
                 ),
             ],
         },
-        PlotSpec {
-            file_name: "velocity.png".into(),
-            title: format!("{joint} velocity: reference vs response"),
-            y_label: format!("velocity [{velocity_unit}]"),
-            series: vec![
-                Series::truth(
-                    format!("{joint}.velocity_true"),
-                    format!("{joint} velocity"),
-                ),
-                Series::reference(
-                    format!("{joint}.velocity_command"),
-                    format!("{joint} velocity reference"),
-                ),
-            ],
-        },
-        PlotSpec {
-            file_name: "position.png".into(),
-            title: format!("{joint} position: reference vs response"),
-            y_label: format!("position [{position_unit}]"),
-            series: vec![
-                Series::truth(
-                    format!("{joint}.position_true"),
-                    format!("{joint} position"),
-                ),
-                Series::reference(
-                    format!("{joint}.position_command"),
-                    format!("{joint} position reference"),
-                ),
-            ],
-        },
-    ];
-    Ok(Outcome {
-        trace,
-        summary,
-        plots,
-    })
+        tracking_plot(joint, "velocity", units.velocity),
+        tracking_plot(joint, "position", units.position),
+    ]
 }
 
 /// Adds the least-squares fit and its comparison with the truth, when the window allows it.
 fn insert_fit(
     summary: &mut Summary,
     kind: JointKind,
-    angles: &[f64],
-    estimates: &[f64],
+    samples: &FitSamples,
     (gravity_cosine, gravity_sine): (f64, f64),
     friction_true: f64,
 ) {
+    let (angles, estimates) = (&samples.angles, &samples.estimates);
     if angles.len() < MIN_FIT_SAMPLES {
         return;
     }
+    let effort = unit_suffix(JointUnits::of(kind).effort);
     let friction_fit = match kind {
         JointKind::Revolute => {
             let Some(fit) = fit_sinusoid_with_offset(angles, estimates) else {
                 return;
             };
             let amplitude_true = gravity_cosine.hypot(gravity_sine);
-            summary.insert("gravity_amplitude_fit".into(), fit.amplitude);
-            summary.insert("gravity_amplitude_true".into(), amplitude_true);
+            summary.insert(format!("gravity_amplitude_fit_{effort}"), fit.amplitude);
+            summary.insert(format!("gravity_amplitude_true_{effort}"), amplitude_true);
             if amplitude_true > 0.0 {
                 summary.insert(
-                    "gravity_amplitude_relative_error".into(),
+                    "gravity_amplitude_error_relative".into(),
                     (fit.amplitude - amplitude_true).abs() / amplitude_true,
                 );
             }
-            summary.insert("gravity_phase_fit".into(), fit.phase);
+            summary.insert("gravity_phase_fit_rad".into(), fit.phase);
             summary.insert(
-                "gravity_phase_true".into(),
+                "gravity_phase_true_rad".into(),
                 (-gravity_sine).atan2(gravity_cosine),
             );
             fit.offset
@@ -388,18 +349,18 @@ fn insert_fit(
             // A constant gravity force cannot be told apart from friction at one velocity, so
             // the friction figure is the mean estimate minus the model's gravity force.
             let mean = estimates.iter().sum::<f64>() / estimates.len() as f64;
-            summary.insert("gravity_constant_true".into(), gravity_cosine);
+            summary.insert(format!("gravity_constant_true_{effort}"), gravity_cosine);
             mean - gravity_cosine
         }
     };
-    summary.insert("friction_fit".into(), friction_fit);
+    summary.insert(format!("friction_fit_{effort}"), friction_fit);
     summary.insert(
-        "friction_error".into(),
+        format!("friction_error_{effort}"),
         (friction_fit - friction_true).abs(),
     );
     if friction_true != 0.0 {
         summary.insert(
-            "friction_relative_error".into(),
+            "friction_error_relative".into(),
             (friction_fit - friction_true).abs() / friction_true.abs(),
         );
     }

@@ -21,14 +21,16 @@
 //!   axis also moves by [`POSITION_MOVE`] in its positive direction (`+x` for the two-link
 //!   arm) between [`MOVE_START`] and `MOVE_START + MOVE_DURATION` (cosine profile).
 //!
-//! Summary (N, m, s): `force_correlation` (estimate vs true contact force; for the step from
-//! the step time on, for the sine after the transient), `force_estimate_rms_error`,
-//! `force_estimate_max_error` and `force_estimate_rms_error_relative` (÷ the commanded
-//! amplitude: the step height, the sine amplitude) after the transient ([`TRANSIENT`] after the
-//! step, or after the sine starts), `force_tracking_rms_error` (true vs commanded) and its
-//! relative value, `position_rms_error` on the translational position axes, and
-//! `near_singular_fraction`; the step adds `settling_time` (true force within 5 % of the step),
-//! `overshoot` and `final_force_true`.
+//! Summary (each name ends in its unit: `n` N, `m`, `s`; `_relative` figures are ratios):
+//! `wall_stiffness_n_per_m`, `wall_damping_n_s_per_m`, `commanded_amplitude_n` (the step
+//! height, the sine amplitude), `force_correlation` (estimate vs true contact force; for the
+//! step from the step time on, for the sine after the transient), `force_estimate_rms_error_n`,
+//! `force_estimate_max_error_n` and `force_estimate_rms_error_relative` (÷ the commanded
+//! amplitude) after the transient ([`TRANSIENT`] after the step, or after the sine starts),
+//! `force_tracking_rms_error_n` (true vs commanded) and its relative value,
+//! `position_rms_error_m` on the translational position axes, and `near_singular_fraction`;
+//! the step adds `settling_time_5pct_s` (true force within 5 % of the step),
+//! `overshoot_percent` and `final_force_true_n`.
 
 use std::f64::consts::PI;
 
@@ -436,9 +438,9 @@ fn summarise(
         (pick(estimates), pick(truths), pick(commands));
     let amplitude = profile.amplitude();
     let mut summary = Summary::new();
-    summary.insert("wall_stiffness".into(), wall.stiffness);
-    summary.insert("wall_damping".into(), wall.damping);
-    summary.insert("commanded_amplitude".into(), amplitude);
+    summary.insert("wall_stiffness_n_per_m".into(), wall.stiffness);
+    summary.insert("wall_damping_n_s_per_m".into(), wall.damping);
+    summary.insert("commanded_amplitude_n".into(), amplitude);
     summary.insert("samples_after_transient".into(), steady.len() as f64);
     summary.insert(
         "near_singular_fraction".into(),
@@ -451,33 +453,36 @@ fn summarise(
     if !steady.is_empty() {
         let estimate_rms = rms_error(&steady_estimates, &steady_truths);
         let tracking_rms = rms_error(&steady_truths, &steady_commands);
-        summary.insert("force_estimate_rms_error".into(), estimate_rms);
+        summary.insert("force_estimate_rms_error_n".into(), estimate_rms);
         summary.insert(
             "force_estimate_rms_error_relative".into(),
             estimate_rms / amplitude,
         );
         summary.insert(
-            "force_estimate_max_error".into(),
+            "force_estimate_max_error_n".into(),
             max_abs_error(&steady_estimates, &steady_truths),
         );
-        summary.insert("force_tracking_rms_error".into(), tracking_rms);
+        summary.insert("force_tracking_rms_error_n".into(), tracking_rms);
         summary.insert(
             "force_tracking_rms_error_relative".into(),
             tracking_rms / amplitude,
         );
     }
     if !position_errors.is_empty() {
-        summary.insert("position_rms_error".into(), rms(position_errors));
+        summary.insert("position_rms_error_m".into(), rms(position_errors));
     }
     if profile == Profile::Step && !truths.is_empty() {
         let target = -FORCE_LEVEL;
         let settle = settling_time(times, truths, START_TIME, target, 0.05 * FORCE_LEVEL);
         if settle.is_finite() {
-            summary.insert("settling_time".into(), settle);
+            summary.insert("settling_time_5pct_s".into(), settle);
         }
-        summary.insert("overshoot".into(), overshoot(truths, 0.0, target));
+        summary.insert(
+            "overshoot_percent".into(),
+            100.0 * overshoot(truths, 0.0, target),
+        );
         if let Some(&last) = truths.last() {
-            summary.insert("final_force_true".into(), last);
+            summary.insert("final_force_true_n".into(), last);
         }
     }
     summary

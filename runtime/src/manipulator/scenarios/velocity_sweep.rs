@@ -19,9 +19,9 @@
 //! * Control: the model's DOB-based acceleration controller tracks the profile; the arm starts
 //!   held for [`HOLD_TIME`].
 //!
-//! Summary: `segments`, `velocity_rms_error_relative_max` (largest RMS of `q̇ − v` over a
+//! Summary: `joint_number`, `segments`, `velocity_error_rms_relative_max` (largest RMS of `q̇ − v` over a
 //! cruise after [`SETTLE_TIME`], relative to `|v|`), and for a revolute joint the truth's
-//! gravity sinusoid with the others held, `gravity_amplitude_true` and `gravity_phase_true`
+//! gravity sinusoid with the others held, `gravity_amplitude_true_nm` and `gravity_phase_true_rad`
 //! (`A cos(q + φ)`), for comparison with what identification finds.
 
 use std::f64::consts::PI;
@@ -29,14 +29,10 @@ use std::f64::consts::PI;
 use plantc_dsl::ir::{JointKind, Manipulator, Model};
 
 use super::constant_velocity::{HOLD_TIME, Plan, RAMP_TIME, SETTLE_TIME};
-use super::{
-    Arms, joint_columns, joint_row, joint_units, numerical_failure, report_progress,
-    trace_with_columns,
-};
+use super::joint_motion::{JointMotion, one_joint_moving};
+use super::{Arms, JointUnits, tracking_plot};
 use crate::manipulator::Arm;
 use crate::manipulator::analysis::rms;
-use crate::manipulator::control::{JointAccelerationController, JointReference};
-use crate::manipulator::simulation::ArmSimulation;
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, Series};
 use crate::trace::Summary;
 
@@ -201,128 +197,74 @@ pub fn run(
     duration: f64,
     options: &RunOptions,
 ) -> Result<Outcome, ScenarioError> {
-    let arm = arms.model;
-    let sweep = Sweep::new(arm, manipulator, joint_idx);
-    let mut controller = JointAccelerationController::new(model, arm, manipulator)
-        .map_err(|missing| ScenarioError::Unsupported(format!("the model has no {}", missing.0)))?;
-    let mut simulation = ArmSimulation::new(
-        arms.truth,
-        &sweep.initial_positions,
-        model.sample_time,
-        options.realistic_sensors,
-        options.seed,
-    );
-    let kind = arm.joints()[joint_idx].kind;
-    let (position_unit, velocity_unit, effort_unit) = joint_units(kind);
-    let joint_name = &manipulator.joints[joint_idx].name;
-    let mut columns: Vec<(String, String)> = vec![("time".into(), "s".into())];
-    columns.extend(joint_columns(manipulator));
-    for (suffix, unit) in [
-        ("position_command", position_unit),
-        ("velocity_command", velocity_unit),
-        ("disturbance_estimate", effort_unit),
-    ] {
-        columns.push((format!("{joint_name}.{suffix}"), unit.into()));
-    }
-    let mut trace = trace_with_columns(&columns);
-    let total_steps = (duration / model.sample_time).round() as usize;
+    let sweep = Sweep::new(arms.model, manipulator, joint_idx);
+    let kind = arms.model.joints()[joint_idx].kind;
+    let units = JointUnits::of(kind);
+    let joint = &manipulator.joints[joint_idx].name;
+    let columns: Vec<(String, String)> = [
+        ("position_command", units.position),
+        ("velocity_command", units.velocity),
+        ("disturbance_estimate", units.effort),
+    ]
+    .iter()
+    .map(|(suffix, unit)| (format!("{joint}.{suffix}"), (*unit).to_owned()))
+    .collect();
     let mut velocity_errors: Vec<Vec<f64>> = vec![Vec::new(); sweep.segments.len()];
-    for step in 0..total_steps {
-        let time = step as f64 * model.sample_time;
-        let measurement = simulation.measure();
-        let (position_command, velocity_command, acceleration_command) = sweep.reference(time);
-        let mut reference = JointReference {
-            position: sweep.initial_positions.clone(),
-            velocity: vec![0.0; arm.dof()],
-            acceleration: vec![0.0; arm.dof()],
-        };
-        reference.position[joint_idx] = position_command;
-        reference.velocity[joint_idx] = velocity_command;
-        reference.acceleration[joint_idx] = acceleration_command;
-        let output = controller.step(arm, &measurement, &reference);
-        let true_positions = simulation.positions();
-        let true_velocities = simulation.velocities();
-        let mut row = vec![time];
-        row.extend(joint_row(
-            &measurement,
-            &true_positions,
-            &true_velocities,
-            output.current_reference.as_slice(),
-        ));
-        row.extend([
-            position_command,
-            velocity_command,
-            output.disturbance[joint_idx],
-        ]);
-        trace.push(row);
-        for (segment, errors) in sweep.segments.iter().zip(&mut velocity_errors) {
-            if segment.is_settled_cruise(time) {
-                errors.push((true_velocities[joint_idx] - segment.velocity) / segment.velocity);
+    let motion = JointMotion {
+        model,
+        arms,
+        manipulator,
+        initial_positions: &sweep.initial_positions,
+        duration,
+        options,
+    };
+    let trace = motion.run(
+        &columns,
+        |time| one_joint_moving(&sweep.initial_positions, joint_idx, sweep.reference(time)),
+        |period| {
+            let velocity = period.simulation.velocities()[joint_idx];
+            for (segment, errors) in sweep.segments.iter().zip(&mut velocity_errors) {
+                if segment.is_settled_cruise(period.time) {
+                    errors.push((velocity - segment.velocity) / segment.velocity);
+                }
             }
-        }
-        simulation
-            .advance(&output.current_reference)
-            .map_err(numerical_failure)?;
-        report_progress(options, step, total_steps);
-    }
+            vec![
+                period.reference.position[joint_idx],
+                period.reference.velocity[joint_idx],
+                period.output.disturbance[joint_idx],
+            ]
+        },
+    )?;
     let mut summary = Summary::new();
-    summary.insert("joint".into(), (joint_idx + 1) as f64);
+    summary.insert("joint_number".into(), (joint_idx + 1) as f64);
     summary.insert("segments".into(), sweep.segments.len() as f64);
     let worst = velocity_errors
         .iter()
         .filter(|errors| !errors.is_empty())
         .map(|errors| rms(errors))
         .fold(0.0, f64::max);
-    summary.insert("velocity_rms_error_relative_max".into(), worst);
+    summary.insert("velocity_error_rms_relative_max".into(), worst);
     if kind == JointKind::Revolute {
         let mut q = sweep.initial_positions.clone();
         q[joint_idx] = 0.0;
         let cosine = arms.truth.gravity_torque(&q)[joint_idx];
         q[joint_idx] = 0.5 * PI;
         let sine = arms.truth.gravity_torque(&q)[joint_idx];
-        summary.insert("gravity_amplitude_true".into(), cosine.hypot(sine));
-        summary.insert("gravity_phase_true".into(), (-sine).atan2(cosine));
+        summary.insert("gravity_amplitude_true_nm".into(), cosine.hypot(sine));
+        summary.insert("gravity_phase_true_rad".into(), (-sine).atan2(cosine));
     }
     let plots = vec![
-        PlotSpec {
-            file_name: "velocity.png".into(),
-            title: format!("{joint_name} velocity: command vs response"),
-            y_label: format!("velocity [{velocity_unit}]"),
-            series: vec![
-                Series::truth(
-                    format!("{joint_name}.velocity_true"),
-                    format!("{joint_name} velocity"),
-                ),
-                Series::reference(
-                    format!("{joint_name}.velocity_command"),
-                    format!("{joint_name} velocity command"),
-                ),
-            ],
-        },
+        tracking_plot(joint, "velocity", units.velocity),
         PlotSpec {
             file_name: "disturbance.png".into(),
-            title: format!("{joint_name} disturbance estimate"),
-            y_label: format!("torque [{effort_unit}]"),
+            title: format!("{joint} disturbance estimate"),
+            y_label: format!("torque [{}]", units.effort),
             series: vec![Series::reference(
-                format!("{joint_name}.disturbance_estimate"),
-                format!("{joint_name} disturbance, observer estimate"),
+                format!("{joint}.disturbance_estimate"),
+                format!("{joint} disturbance, observer estimate"),
             )],
         },
-        PlotSpec {
-            file_name: "position.png".into(),
-            title: format!("{joint_name} position: command vs response"),
-            y_label: format!("position [{position_unit}]"),
-            series: vec![
-                Series::truth(
-                    format!("{joint_name}.position_true"),
-                    format!("{joint_name} position"),
-                ),
-                Series::reference(
-                    format!("{joint_name}.position_command"),
-                    format!("{joint_name} position command"),
-                ),
-            ],
-        },
+        tracking_plot(joint, "position", units.position),
     ];
     Ok(Outcome {
         trace,
