@@ -179,6 +179,8 @@ fn chain_parameters(chain: &ir::Chain, out: &mut BTreeMap<String, f64>) {
         out.insert(format!("{name}.back_emf"), back_emf);
     }
     out.insert(format!("{name}.current_limit"), actuator.current_limit);
+    out.insert(format!("{name}.encoder_counts"), actuator.encoder_counts);
+    out.insert(format!("{name}.current_noise"), actuator.current_noise_rms);
     friction_parameters(
         &format!("{name}."),
         "friction_table",
@@ -312,6 +314,10 @@ fn manipulator_parameters(manipulator: &ir::Manipulator, out: &mut BTreeMap<Stri
                 motor.nominal_torque_constant,
             );
             out.insert(format!("{path}.motor.encoder_counts"), motor.encoder_counts);
+            out.insert(
+                format!("{path}.motor.current_noise"),
+                motor.current_noise_rms,
+            );
         }
         friction_parameters(&format!("{path}.friction."), "table", &joint.friction, out);
     }

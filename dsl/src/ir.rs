@@ -156,7 +156,20 @@ pub struct Actuator {
     pub friction: Friction,
     /// Current limit, A. `f64::INFINITY` when the model gives none. Invariant: > 0.
     pub current_limit: f64,
+    /// Motor encoder counts per revolution, used by the simulator's realistic sensors;
+    /// [`DEFAULT_CHAIN_ENCODER_COUNTS`] when the model gives none. Invariant: > 0.
+    pub encoder_counts: f64,
+    /// RMS noise of the current measurement, A, used by the simulator's realistic sensors;
+    /// [`DEFAULT_CURRENT_NOISE_RMS`] when the model gives none. Invariant: ≥ 0.
+    pub current_noise_rms: f64,
 }
+
+/// Motor encoder counts per revolution when a chain's actuator gives none: a 4096-line
+/// incremental encoder read in ×4 quadrature.
+pub const DEFAULT_CHAIN_ENCODER_COUNTS: f64 = 16_384.0;
+/// RMS current-measurement noise when a motor gives none, A: the order of a 12-bit ADC on a
+/// shunt amplifier.
+pub const DEFAULT_CURRENT_NOISE_RMS: f64 = 5e-3;
 
 /// One lumped inertia.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -409,6 +422,9 @@ pub struct Motor {
     /// [`DEFAULT_REVOLUTE_ENCODER_COUNTS`] or [`DEFAULT_PRISMATIC_ENCODER_COUNTS`].
     /// Invariant: > 0.
     pub encoder_counts: f64,
+    /// RMS noise of the current measurement, A, used by the simulator's realistic sensors;
+    /// [`DEFAULT_CURRENT_NOISE_RMS`] when the model gives none. Invariant: ≥ 0.
+    pub current_noise_rms: f64,
 }
 
 impl Motor {
@@ -423,6 +439,7 @@ impl Motor {
         nominal_inertia: 1.0,
         nominal_torque_constant: 1.0,
         encoder_counts: DEFAULT_REVOLUTE_ENCODER_COUNTS,
+        current_noise_rms: 0.0,
     };
 }
 

@@ -288,7 +288,7 @@ fn rpy(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
 
 /// Parameters the models of `models/` leave to the language's defaults (docs/LANGUAGE.md):
 /// products of inertia, a joint's origin, the observers' nominal motor figures, the encoder
-/// resolution and the reaction-torque observer's friction compensation.
+/// resolution and current noise, and the reaction-torque observer's friction compensation.
 fn is_defaulted(parameter: &str) -> bool {
     const DEFAULTED_LEAVES: &[&str] = &[
         ".inertia.ixy",
@@ -296,6 +296,10 @@ fn is_defaulted(parameter: &str) -> bool {
         ".inertia.iyz",
         ".motor.nominal_torque_constant",
         ".motor.encoder_counts",
+        ".motor.current_noise",
+        // A chain's actuator (named `motor` in every chain model).
+        "motor.encoder_counts",
+        "motor.current_noise",
         ".origin.x",
         ".origin.y",
         ".origin.z",

@@ -6,13 +6,14 @@
 //! * Encoder: the position is quantised to whole counts, `θ_meas = ⌊θ / q⌋ q`, with
 //!   `q = 2π / counts_per_revolution` (an incremental encoder reports the last edge passed,
 //!   hence the floor, not rounding: the error lies in `[0, q)`, mean `q/2`).
-//!   [`SensorModel::realistic`] uses a 4096-line encoder read in ×4 quadrature:
-//!   16 384 counts/rev, `q = 3.835e-4 rad`.
+//!   The counts are the model's (`encoder_counts` of a chain's actuator or a joint's motor);
+//!   a chain's default is a 4096-line encoder read in ×4 quadrature, 16 384 counts/rev,
+//!   `q = 3.835e-4 rad`.
 //! * Velocity: either the true velocity, or the backward difference of the measured positions
 //!   `(θ_meas[k] − θ_meas[k−1]) / Ts` (zero at the first sample), which is what a drive without
 //!   a tachometer computes; with quantisation this has steps of `q/Ts`.
-//! * Current: the true current plus white Gaussian noise of the given RMS (5 mA in
-//!   [`SensorModel::realistic`], the order of a 12-bit ADC on a shunt amplifier).
+//! * Current: the true current plus white Gaussian noise of the given RMS (the model's
+//!   `current_noise`; 5 mA by default, the order of a 12-bit ADC on a shunt amplifier).
 //!
 //! Invariant: reproducible. Every axis has its own ChaCha8 stream selected by `(seed, axis)`,
 //! so adding an axis does not change another axis's noise, and a run with the same seed
@@ -21,11 +22,6 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-
-/// Counts per revolution of the realistic encoder: 4096 lines × 4 (quadrature).
-pub const REALISTIC_COUNTS_PER_REVOLUTION: f64 = 4096.0 * 4.0;
-/// RMS current-measurement noise of the realistic sensor set, A.
-pub const REALISTIC_CURRENT_NOISE_RMS: f64 = 5e-3;
 
 /// How velocity is obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,19 +53,22 @@ impl SensorModel {
         }
     }
 
-    /// A 16 384 counts/rev encoder, differenced velocity, 5 mA rms current noise.
-    pub fn realistic() -> Self {
+    /// An encoder of `counts_per_unit` counts per revolution (per metre when `linear`),
+    /// velocity differenced from it, and `current_noise_rms` A of current noise.
+    pub fn realistic(counts_per_unit: f64, linear: bool, current_noise_rms: f64) -> Self {
+        let unit = if linear { 1.0 } else { std::f64::consts::TAU };
         SensorModel {
-            encoder_resolution: Some(2.0 * std::f64::consts::PI / REALISTIC_COUNTS_PER_REVOLUTION),
+            encoder_resolution: Some(unit / counts_per_unit),
             velocity: VelocityMeasurement::BackwardDifference,
-            current_noise_rms: REALISTIC_CURRENT_NOISE_RMS,
+            current_noise_rms,
         }
     }
 
-    /// `realistic()` when `realistic` is true, else `ideal()`.
-    pub fn choose(realistic: bool) -> Self {
+    /// The sensors of a chain's actuator as the model declares them (`realistic`), or
+    /// [`SensorModel::ideal`].
+    pub fn of_actuator(actuator: &plantc_dsl::ir::Actuator, realistic: bool) -> Self {
         if realistic {
-            SensorModel::realistic()
+            SensorModel::realistic(actuator.encoder_counts, false, actuator.current_noise_rms)
         } else {
             SensorModel::ideal()
         }
@@ -160,7 +159,8 @@ mod tests {
 
     #[test]
     fn encoder_quantises_down_to_whole_counts() {
-        let mut sensors = AxisSensors::new(SensorModel::realistic(), 1e-3, 7, 0);
+        let mut sensors =
+            AxisSensors::new(SensorModel::realistic(16_384.0, false, 5e-3), 1e-3, 7, 0);
         let quantum = 2.0 * std::f64::consts::PI / 16384.0;
         let position = 1000.6 * quantum;
         let measurement = sensors.measure(position, 0.0, 0.0);
@@ -174,7 +174,12 @@ mod tests {
     #[test]
     fn current_noise_has_the_stated_rms_and_is_reproducible() {
         let sample = |seed: u64, axis: u64| {
-            let mut sensors = AxisSensors::new(SensorModel::realistic(), 1e-3, seed, axis);
+            let mut sensors = AxisSensors::new(
+                SensorModel::realistic(16_384.0, false, 5e-3),
+                1e-3,
+                seed,
+                axis,
+            );
             (0..20_000)
                 .map(|_| sensors.measure(0.0, 0.0, 1.0).current - 1.0)
                 .collect::<Vec<_>>()

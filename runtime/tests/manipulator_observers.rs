@@ -43,6 +43,7 @@ fn single_joint(discretization: Discretization) -> Model {
                     nominal_inertia: inertia,
                     nominal_torque_constant: 0.5,
                     encoder_counts: plantc_dsl::ir::DEFAULT_REVOLUTE_ENCODER_COUNTS,
+                    current_noise_rms: plantc_dsl::ir::DEFAULT_CURRENT_NOISE_RMS,
                 }),
                 friction: Friction::NONE,
             }],

@@ -29,9 +29,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use plantc_dsl::ir::{Model, Plant};
+use plantc_runtime::plot;
 use plantc_runtime::progress::TerminalProgress;
 use plantc_runtime::scenario::{self, Outcome, RunOptions, ScenarioError};
-use plantc_runtime::{plot, sensors};
 use serde_json::json;
 
 use super::load::{load_model, print_diagnostics};
@@ -262,22 +262,21 @@ fn write_outcome(
     };
     write("trace.csv", outcome.trace.to_csv().as_bytes())?;
     let duration = outcome.trace.rows().len() as f64 * sample_time;
-    let sensor_model = sensors::SensorModel::choose(!args.ideal_sensors);
     let realistic = !args.ideal_sensors;
     // The sensors are the simulated plant's.
     let plant_model = truth.map_or(model, |(_, truth)| truth);
-    let encoder_counts = match &plant_model.plant {
-        Plant::Chain(_) => json!(
-            sensor_model
-                .encoder_resolution
-                .map(|quantum| (std::f64::consts::TAU / quantum).round())
+    let (encoder_counts, current_noise) = match &plant_model.plant {
+        Plant::Chain(chain) => (
+            json!(realistic.then_some(chain.actuator.encoder_counts)),
+            json!(realistic.then_some(chain.actuator.current_noise_rms)),
         ),
-        Plant::Manipulator(arm) => json!(realistic.then(|| {
-            arm.joints
-                .iter()
-                .map(|joint| joint.motor_or_placeholder().encoder_counts)
-                .collect::<Vec<_>>()
-        })),
+        Plant::Manipulator(arm) => {
+            let motors = || arm.joints.iter().map(|joint| joint.motor_or_placeholder());
+            (
+                json!(realistic.then(|| motors().map(|m| m.encoder_counts).collect::<Vec<_>>())),
+                json!(realistic.then(|| motors().map(|m| m.current_noise_rms).collect::<Vec<_>>())),
+            )
+        }
     };
     let encoder_key = match &model.plant {
         Plant::Chain(_) => "encoder_counts_per_revolution",
@@ -288,7 +287,7 @@ fn write_outcome(
         "scenario": scenario_name,
         "seed": args.seed,
         "realistic_sensors": realistic,
-        "current_noise_rms_a": sensor_model.current_noise_rms,
+        "current_noise_rms_a": current_noise,
         "duration_s": duration,
         "figures": outcome.summary,
     });

@@ -179,7 +179,7 @@ fn closed_loop_agreement<G: FnMut(&PeriodView<'_>, f64, &mut Estimates) -> f64>(
         }
     }
     let options = ChainRunOptions {
-        sensors: SensorModel::choose(realistic),
+        sensors: SensorModel::of_actuator(&chain.actuator, realistic),
         seed: 7,
         integrator: DEFAULT_INTEGRATOR,
         progress: None,

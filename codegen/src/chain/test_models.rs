@@ -26,6 +26,8 @@ pub fn three_inertia_chain() -> Chain {
         back_emf_constant: Some(1.0 / (235.0 * 2.0 * std::f64::consts::PI / 60.0)),
         friction: friction.clone(),
         current_limit: 3.0,
+        encoder_counts: plantc_dsl::ir::DEFAULT_CHAIN_ENCODER_COUNTS,
+        current_noise_rms: plantc_dsl::ir::DEFAULT_CURRENT_NOISE_RMS,
     };
     let coupling = Coupling {
         stiffness: 1.62e3 * lever_squared,

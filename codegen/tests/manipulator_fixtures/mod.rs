@@ -50,6 +50,7 @@ fn motor(rotor_inertia: f64, gear_ratio: f64) -> Motor {
         nominal_inertia: 0.2,
         nominal_torque_constant: 0.5 * gear_ratio,
         encoder_counts: plantc_dsl::ir::DEFAULT_REVOLUTE_ENCODER_COUNTS,
+        current_noise_rms: plantc_dsl::ir::DEFAULT_CURRENT_NOISE_RMS,
     }
 }
 

@@ -74,6 +74,8 @@ fn lower_actuator(top: &mut Reader<'_>, context: &mut Context) -> ir::Actuator {
             back_emf_constant: None,
             friction: ir::Friction::NONE,
             current_limit: f64::INFINITY,
+            encoder_counts: ir::DEFAULT_CHAIN_ENCODER_COUNTS,
+            current_noise_rms: ir::DEFAULT_CURRENT_NOISE_RMS,
         };
     };
     for extra in blocks.iter().skip(1) {
@@ -153,6 +155,20 @@ fn lower_actuator(top: &mut Reader<'_>, context: &mut Context) -> ir::Actuator {
         f64::INFINITY,
         context,
     );
+    let encoder_counts = reader.scalar_or(
+        "encoder_counts",
+        expect::NUMBER,
+        Range::Positive,
+        ir::DEFAULT_CHAIN_ENCODER_COUNTS,
+        context,
+    );
+    let current_noise_rms = reader.scalar_or(
+        "current_noise",
+        expect::CURRENT,
+        Range::NonNegative,
+        ir::DEFAULT_CURRENT_NOISE_RMS,
+        context,
+    );
     reader.finish(context);
     ir::Actuator {
         name,
@@ -161,6 +177,8 @@ fn lower_actuator(top: &mut Reader<'_>, context: &mut Context) -> ir::Actuator {
         back_emf_constant,
         friction,
         current_limit,
+        encoder_counts,
+        current_noise_rms,
     }
 }
 

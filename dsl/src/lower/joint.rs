@@ -410,6 +410,13 @@ fn lower_motor(node: &Node, path: &str, kind: ir::JointKind, context: &mut Conte
         default_encoder_counts(kind),
         context,
     );
+    let current_noise_rms = reader.scalar_or(
+        "current_noise",
+        expect::CURRENT,
+        Range::NonNegative,
+        ir::DEFAULT_CURRENT_NOISE_RMS,
+        context,
+    );
     reader.finish(context);
     ir::Motor {
         rotor_inertia,
@@ -419,6 +426,7 @@ fn lower_motor(node: &Node, path: &str, kind: ir::JointKind, context: &mut Conte
         nominal_inertia,
         nominal_torque_constant,
         encoder_counts,
+        current_noise_rms,
     }
 }
 

@@ -35,6 +35,8 @@ pub fn three_inertia() -> ir::Model {
             back_emf_constant: Some(back_emf),
             friction: friction.clone(),
             current_limit: 3.0,
+            encoder_counts: ir::DEFAULT_CHAIN_ENCODER_COUNTS,
+            current_noise_rms: ir::DEFAULT_CURRENT_NOISE_RMS,
         },
         masses: vec![
             ir::Mass {
@@ -111,6 +113,8 @@ pub fn two_inertia() -> ir::Model {
             back_emf_constant: Some(back_emf),
             friction: friction.clone(),
             current_limit: 15.0,
+            encoder_counts: ir::DEFAULT_CHAIN_ENCODER_COUNTS,
+            current_noise_rms: ir::DEFAULT_CURRENT_NOISE_RMS,
         },
         masses: vec![ir::Mass {
             name: "load".into(),

@@ -257,6 +257,8 @@ mod tests {
                 back_emf_constant: None,
                 friction: ir::Friction::NONE,
                 current_limit: 4.0,
+                encoder_counts: plantc_dsl::ir::DEFAULT_CHAIN_ENCODER_COUNTS,
+                current_noise_rms: plantc_dsl::ir::DEFAULT_CURRENT_NOISE_RMS,
             },
             masses: vec![
                 ir::Mass {

@@ -47,6 +47,7 @@ fn motor(rotor_inertia: f64, torque_constant: f64, gear_ratio: f64, nominal_iner
         nominal_inertia,
         nominal_torque_constant: gear_ratio * torque_constant,
         encoder_counts: DIRECT_DRIVE_ENCODER_COUNTS,
+        current_noise_rms: plantc_dsl::ir::DEFAULT_CURRENT_NOISE_RMS,
     }
 }
 

@@ -22,7 +22,8 @@
 //! One [`AxisSensors`] per joint. Ideal: exact values. Realistic: an encoder with the motor's
 //! `encoder_counts` per joint revolution on a revolute joint (per metre on a prismatic one;
 //! by default 2²⁰ counts/rev, the class of absolute encoder a direct-drive motor carries, and
-//! 1 µm per count), velocity by backward difference, 5 mA rms current noise. The measured
+//! 1 µm per count), velocity by backward difference, and the motor's `current_noise` (5 mA
+//! rms by default). The measured
 //! current at sample `k` is the current held over the previous period plus noise.
 
 use nalgebra::{DVector, Vector3, Vector6};
@@ -33,7 +34,7 @@ use super::environment::Wall;
 use super::kinematics::LinkFrame;
 use super::{Arm, ArmJoint};
 use crate::integrate::{IntegrationError, OdeSystem, Rk4};
-use crate::sensors::{AxisSensors, REALISTIC_CURRENT_NOISE_RMS, SensorModel, VelocityMeasurement};
+use crate::sensors::{AxisSensors, SensorModel};
 
 /// RK4 sub-steps per control period. With `Ts = 1 ms` the step is `h = 0.25 ms`: RK4 is stable
 /// for plant rates `λ < 2.78/h ≈ 10⁴ rad/s` and accurate (local error of order `(h λ)⁵/120`)
@@ -47,15 +48,11 @@ pub fn joint_sensor_model(joint: &ArmJoint, realistic: bool) -> SensorModel {
     if !realistic {
         return SensorModel::ideal();
     }
-    let resolution = match joint.kind {
-        JointKind::Revolute => std::f64::consts::TAU / joint.motor.encoder_counts,
-        JointKind::Prismatic => 1.0 / joint.motor.encoder_counts,
-    };
-    SensorModel {
-        encoder_resolution: Some(resolution),
-        velocity: VelocityMeasurement::BackwardDifference,
-        current_noise_rms: REALISTIC_CURRENT_NOISE_RMS,
-    }
+    SensorModel::realistic(
+        joint.motor.encoder_counts,
+        joint.kind == JointKind::Prismatic,
+        joint.motor.current_noise_rms,
+    )
 }
 
 /// The plant ODE with its held inputs.

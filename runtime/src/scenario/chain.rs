@@ -153,7 +153,7 @@ pub fn run(
     }
     let periods = periods as usize;
     let run_options = ChainRunOptions {
-        sensors: SensorModel::choose(options.realistic_sensors),
+        sensors: SensorModel::of_actuator(&true_chain.actuator, options.realistic_sensors),
         seed: options.seed,
         integrator: DEFAULT_INTEGRATOR,
         progress: options.progress,
