@@ -7,6 +7,7 @@ pub mod chain;
 pub mod friction;
 pub mod integrate;
 pub mod manipulator;
+pub mod metrics;
 pub mod plot;
 pub mod progress;
 pub mod scenario;

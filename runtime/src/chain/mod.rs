@@ -6,7 +6,7 @@
 //! [`simulation`]), discrete-time blocks that follow the step conventions of ARCHITECTURE.md
 //! "Discrete-time conventions" exactly ([`lti`], [`observers`], [`position_observer`],
 //! [`model_observer`], [`pid`], [`controller`]), the closed-loop run that records a trace
-//! ([`run`]), the summary figures computed from it ([`metrics`]), and the example models built
+//! ([`run`]), the summary figures computed from it ([`crate::metrics`]), and the example models built
 //! in Rust ([`fixtures`]).
 //!
 //! Everything here uses dynamically sized nalgebra matrices and builds each block the
@@ -16,7 +16,6 @@
 pub mod controller;
 pub mod fixtures;
 pub mod lti;
-pub mod metrics;
 pub mod model_observer;
 pub mod observers;
 pub mod pid;

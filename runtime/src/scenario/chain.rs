@@ -43,17 +43,17 @@
 //! (`theta_<mass>_<observer>_error_relative`; an observer is useful only below 1); for
 //! `pid-*`, `settling_time_2pct_s` (absent when the run ends unsettled, then `settled` = 0),
 //! `overshoot_percent`, `steady_state_error_rad` (mean over the last 10 % of the run) and
-//! `current_peak_a`; definitions in [`crate::chain::metrics`].
+//! `current_peak_a`; definitions in [`crate::metrics`].
 
 use plantc_dsl::ir::{self, Model};
 
 use super::chain_experiments::{ExcitationLaw, FreeRunLaw};
 use super::{Outcome, PlotSpec, RunOptions, ScenarioError, ScenarioInfo, Series};
 use crate::chain::controller::ChainController;
-use crate::chain::metrics::{error_statistics, mean_error, rms, step_response};
 use crate::chain::plant::ChainPlant;
 use crate::chain::run::{ChainRunOptions, CommandLaw, PeriodView, run_chain};
 use crate::chain::simulation::DEFAULT_INTEGRATOR;
+use crate::metrics::{error_statistics, mean_error, rms_since, step_response};
 use crate::sensors::SensorModel;
 use crate::trace::{Summary, Trace};
 
@@ -410,14 +410,14 @@ fn summarize(chain: &ir::Chain, trace: &Trace, pid_target: Option<usize>) -> Sum
     if let Some(truth) = trace.column("tau_reac_true") {
         summary.insert(
             "tau_reac_true_rms_nm".into(),
-            rms(&time, &truth, ESTIMATION_TRANSIENT),
+            rms_since(&time, &truth, ESTIMATION_TRANSIENT),
         );
     }
     if let Some(target) = pid_target {
         let response = trace
             .column(&format!("theta_{}_true", chain.masses[target].name))
             .unwrap_or_default();
-        let figures = step_response(&time, &response, 0.0, PID_STEP, PID_STEP_TIME);
+        let figures = step_response(&time, &response, (0.0, PID_STEP), PID_STEP_TIME, 0.02);
         match figures.settling_time {
             Some(settling) => {
                 summary.insert("settling_time_2pct_s".into(), settling);

@@ -33,7 +33,8 @@ use super::joint_motion::{JointMotion, one_joint_moving};
 use super::{Arms, JointUnits, tracking_plot, unit_suffix};
 use crate::friction::friction_torque;
 use crate::manipulator::Arm;
-use crate::manipulator::analysis::{fit_sinusoid_with_offset, max_abs_error, rms, rms_error};
+use crate::manipulator::analysis::fit_sinusoid_with_offset;
+use crate::metrics::{max_abs_error, rms, rms_error};
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, Series};
 use crate::trace::Summary;
 

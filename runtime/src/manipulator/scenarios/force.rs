@@ -43,12 +43,10 @@ use super::{
     Arms, joint_columns, joint_row, numerical_failure, report_progress, trace_with_columns,
 };
 use crate::manipulator::Arm;
-use crate::manipulator::analysis::{
-    correlation, max_abs_error, overshoot, rms, rms_error, settling_time,
-};
 use crate::manipulator::control::{HybridForceController, TaskReference, task_axes, task_jacobian};
 use crate::manipulator::environment::Wall;
 use crate::manipulator::simulation::ArmSimulation;
+use crate::metrics::{correlation, max_abs_error, rms, rms_error, step_response};
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, Series};
 use crate::trace::Summary;
 
@@ -473,14 +471,11 @@ fn summarise(
     }
     if profile == Profile::Step && !truths.is_empty() {
         let target = -FORCE_LEVEL;
-        let settle = settling_time(times, truths, START_TIME, target, 0.05 * FORCE_LEVEL);
-        if settle.is_finite() {
+        let response = step_response(times, truths, (0.0, target), START_TIME, 0.05);
+        if let Some(settle) = response.settling_time {
             summary.insert("settling_time_5pct_s".into(), settle);
         }
-        summary.insert(
-            "overshoot_percent".into(),
-            100.0 * overshoot(truths, 0.0, target),
-        );
+        summary.insert("overshoot_percent".into(), response.overshoot_percent);
         if let Some(&last) = truths.last() {
             summary.insert("final_force_true_n".into(), last);
         }

@@ -31,7 +31,7 @@ use super::constant_velocity::{HOLD_TIME, Plan};
 use super::joint_motion::{JointMotion, one_joint_moving};
 use super::{Arms, JointUnits, tracking_plot, unit_suffix};
 use crate::manipulator::Arm;
-use crate::manipulator::analysis::{overshoot, settling_time};
+use crate::metrics::step_response;
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, Series};
 use crate::trace::Summary;
 
@@ -92,12 +92,12 @@ impl Step {
             .map(|k| k as f64 * MAX_RESPONSE_TIME / 20_000.0)
             .collect();
         let ideal: Vec<f64> = times.iter().map(|&t| self.ideal_response(t)).collect();
-        let predicted = settling_time(&times, &ideal, 0.0, 1.0, SETTLING_BAND);
-        let response = if predicted.is_finite() {
-            (4.0 * predicted).clamp(MIN_RESPONSE_TIME, MAX_RESPONSE_TIME)
-        } else {
-            MAX_RESPONSE_TIME
-        };
+        let predicted = step_response(&times, &ideal, (0.0, 1.0), 0.0, SETTLING_BAND);
+        let response = predicted
+            .settling_time
+            .map_or(MAX_RESPONSE_TIME, |settling| {
+                (4.0 * settling).clamp(MIN_RESPONSE_TIME, MAX_RESPONSE_TIME)
+            });
         HOLD_TIME + response
     }
 
@@ -231,47 +231,35 @@ fn summarize(
 ) -> Summary {
     let position = unit_suffix(units.position);
     let start = step.initial_positions[step.joint_idx];
-    let target = start + step.size;
-    let band = SETTLING_BAND * step.size;
-    let after: Vec<f64> = times.iter().map(|t| t - HOLD_TIME).collect();
-    let ideal: Vec<f64> = after
+    let levels = (start, start + step.size);
+    let ideal: Vec<f64> = times
         .iter()
-        .map(|&t| start + step.size * step.ideal_response(t.max(0.0)))
+        .map(|&t| start + step.size * step.ideal_response((t - HOLD_TIME).max(0.0)))
         .collect();
+    let simulated = step_response(times, positions, levels, HOLD_TIME, SETTLING_BAND);
+    let predicted = step_response(times, &ideal, levels, HOLD_TIME, SETTLING_BAND);
     let mut summary = Summary::new();
     summary.insert("joint_number".into(), (step.joint_idx + 1) as f64);
     summary.insert(format!("step_{position}"), step.size);
-    let settling = settling_time(times, positions, HOLD_TIME, target, band);
-    summary.insert("settled".into(), f64::from(u8::from(settling.is_finite())));
-    if settling.is_finite() {
+    summary.insert(
+        "settled".into(),
+        f64::from(u8::from(simulated.settling_time.is_some())),
+    );
+    if let Some(settling) = simulated.settling_time {
         summary.insert("settling_time_2pct_s".into(), settling);
     }
-    let predicted = settling_time(times, &ideal, HOLD_TIME, target, band);
-    if predicted.is_finite() {
-        summary.insert("settling_time_predicted_2pct_s".into(), predicted);
+    if let Some(settling) = predicted.settling_time {
+        summary.insert("settling_time_predicted_2pct_s".into(), settling);
     }
-    let stepped: Vec<f64> = times
-        .iter()
-        .zip(positions)
-        .filter(|(time, _)| **time >= HOLD_TIME)
-        .map(|(_, position)| *position)
-        .collect();
-    summary.insert(
-        "overshoot_percent".into(),
-        100.0 * overshoot(&stepped, start, target),
-    );
+    summary.insert("overshoot_percent".into(), simulated.overshoot_percent);
     summary.insert(
         "overshoot_predicted_percent".into(),
-        100.0 * overshoot(&ideal, start, target),
+        predicted.overshoot_percent,
     );
-    let tail = &positions[positions.len() - (positions.len() / 10).min(positions.len())..];
-    if !tail.is_empty() {
-        let mean_tail = tail.iter().sum::<f64>() / tail.len() as f64;
-        summary.insert(
-            format!("steady_state_error_{position}"),
-            (mean_tail - target).abs(),
-        );
-    }
+    summary.insert(
+        format!("steady_state_error_{position}"),
+        simulated.steady_state_error.abs(),
+    );
     summary.insert(
         format!("held_joints_deviation_max_{position}"),
         held_deviation,

@@ -26,8 +26,8 @@ use super::constant_velocity::{HOLD_TIME, Plan};
 use super::joint_motion::JointMotion;
 use super::{Arms, JointUnits, tracking_plot, unit_suffix};
 use crate::manipulator::Arm;
-use crate::manipulator::analysis::rms;
 use crate::manipulator::control::JointReference;
+use crate::metrics::rms;
 use crate::scenario::{Outcome, RunOptions, ScenarioError};
 use crate::trace::Summary;
 

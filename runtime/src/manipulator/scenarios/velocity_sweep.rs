@@ -32,7 +32,7 @@ use super::constant_velocity::{HOLD_TIME, Plan, RAMP_TIME, SETTLE_TIME};
 use super::joint_motion::{JointMotion, one_joint_moving};
 use super::{Arms, JointUnits, tracking_plot};
 use crate::manipulator::Arm;
-use crate::manipulator::analysis::rms;
+use crate::metrics::rms;
 use crate::scenario::{Outcome, PlotSpec, RunOptions, ScenarioError, Series};
 use crate::trace::Summary;
 

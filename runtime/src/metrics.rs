@@ -1,14 +1,19 @@
-//! Summary figures computed from recorded signals.
+//! Summary figures computed from recorded signals, for every scenario of either plant kind.
 //!
-//! In: equally sampled signals (slices of the same length) and their sample times.
-//! Out: RMS and maximum errors, 2 % settling time, overshoot and steady-state error.
+//! In: equally sampled signals (slices of the same length) and, for the windowed figures,
+//! their sample times. Out: RMS, maximum and mean errors, Pearson correlation, settling time,
+//! overshoot and steady-state error.
 //!
-//! Definitions (all over samples with `time ≥ from` unless stated):
+//! Definitions (the windowed figures over samples with `time ≥ from`):
 //! * RMS error `√(mean((ŷ − y)²))`, max error `max |ŷ − y|`, mean error `mean(ŷ − y)`.
-//! * For a step of the reference from `r₀` to `r₁` at `t_step` with response `y`:
-//!   settling time: the first time after `t_step` from which `|y − r₁| ≤ 0.02 |r₁ − r₀|`
-//!   holds to the end of the record, minus `t_step`; overshoot: `max(0, max_t (y − r₁)·sign(r₁ − r₀)) / |r₁ − r₀|`
-//!   in percent; steady-state error: mean of `r₁ − y` over the last 10 % of the record.
+//! * For a step of the reference from `r₀` to `r₁` at `t_step` with response `y` and a band
+//!   `b` (0.02 for the usual 2 % settling time): settling time: the first time after
+//!   `t_step` from which `|y − r₁| ≤ b |r₁ − r₀|` holds to the end of the record, minus
+//!   `t_step`; overshoot: `max(0, max_t (y − r₁)·sign(r₁ − r₀)) / |r₁ − r₀|` in percent;
+//!   steady-state error: mean of `r₁ − y` over the last 10 % of the record.
+//!
+//! The plain figures return `NaN` (RMS, correlation) or 0 (maximum) on empty input instead of
+//! panicking; the windowed ones 0.
 
 /// RMS and maximum of `estimate − truth` over samples whose time is at least `from`.
 pub fn error_statistics(time: &[f64], estimate: &[f64], truth: &[f64], from: f64) -> (f64, f64) {
@@ -43,15 +48,54 @@ pub fn mean_error(time: &[f64], estimate: &[f64], truth: &[f64], from: f64) -> f
 }
 
 /// RMS of `signal` over samples whose time is at least `from`.
-pub fn rms(time: &[f64], signal: &[f64], from: f64) -> f64 {
+pub fn rms_since(time: &[f64], signal: &[f64], from: f64) -> f64 {
     let zeros = vec![0.0; signal.len()];
     error_statistics(time, signal, &zeros, from).0
+}
+
+/// Root mean square; `NaN` when empty.
+pub fn rms(values: &[f64]) -> f64 {
+    (values.iter().map(|value| value * value).sum::<f64>() / values.len() as f64).sqrt()
+}
+
+/// RMS of `estimate − truth`; `NaN` when empty.
+pub fn rms_error(estimate: &[f64], truth: &[f64]) -> f64 {
+    let differences: Vec<f64> = estimate.iter().zip(truth).map(|(e, t)| e - t).collect();
+    rms(&differences)
+}
+
+/// Largest `|estimate − truth|`; 0 when empty.
+pub fn max_abs_error(estimate: &[f64], truth: &[f64]) -> f64 {
+    estimate
+        .iter()
+        .zip(truth)
+        .map(|(e, t)| (e - t).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Pearson correlation; `NaN` when either series is empty or constant.
+pub fn correlation(first: &[f64], second: &[f64]) -> f64 {
+    let count = first.len().min(second.len());
+    if count == 0 {
+        return f64::NAN;
+    }
+    let mean = |values: &[f64]| values[..count].iter().sum::<f64>() / count as f64;
+    let (mean_first, mean_second) = (mean(first), mean(second));
+    let mut covariance = 0.0;
+    let mut variance_first = 0.0;
+    let mut variance_second = 0.0;
+    for (a, b) in first[..count].iter().zip(&second[..count]) {
+        covariance += (a - mean_first) * (b - mean_second);
+        variance_first += (a - mean_first).powi(2);
+        variance_second += (b - mean_second).powi(2);
+    }
+    covariance / (variance_first * variance_second).sqrt()
 }
 
 /// Step-response figures of `response` to a step from `initial` to `target` at `step_time`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepResponse {
-    /// 2 % settling time after the step, s; `None` if the record ends unsettled.
+    /// Settling time after the step into the band, s; `None` if the record ends unsettled.
     pub settling_time: Option<f64>,
     /// Overshoot, percent of the step size.
     pub overshoot_percent: f64,
@@ -59,16 +103,17 @@ pub struct StepResponse {
     pub steady_state_error: f64,
 }
 
-/// Analyses a step response (see the module docs for the definitions).
+/// Analyses a step response with the settling band `band` (a fraction of the step; see the
+/// module docs for the definitions).
 pub fn step_response(
     time: &[f64],
     response: &[f64],
-    initial: f64,
-    target: f64,
+    (initial, target): (f64, f64),
     step_time: f64,
+    band: f64,
 ) -> StepResponse {
     let size = target - initial;
-    let band = 0.02 * size.abs();
+    let band = band * size.abs();
     let direction = size.signum();
     let mut settled_since: Option<f64> = None;
     let mut peak_excess: f64 = 0.0;
@@ -118,7 +163,7 @@ mod tests {
                 }
             })
             .collect();
-        let figures = step_response(&time, &response, 0.0, 2.0, 1.0);
+        let figures = step_response(&time, &response, (0.0, 2.0), 1.0, 0.02);
         // e^{−t/τ} = 0.02 at t = τ ln 50 = 1.956 s.
         let settling = figures.settling_time.expect("settles");
         assert!((settling - 0.5 * 50f64.ln()).abs() < 2e-3, "{settling}");
@@ -129,7 +174,7 @@ mod tests {
     #[test]
     fn overshoot_and_unsettled_response() {
         let time = [0.0, 1.0, 2.0, 3.0];
-        let figures = step_response(&time, &[0.0, 1.5, 0.9, 1.1], 0.0, 1.0, 0.0);
+        let figures = step_response(&time, &[0.0, 1.5, 0.9, 1.1], (0.0, 1.0), 0.0, 0.02);
         assert!((figures.overshoot_percent - 50.0).abs() < 1e-12);
         assert_eq!(figures.settling_time, None);
         let (rms_error, max_error) =
@@ -138,5 +183,24 @@ mod tests {
         assert_eq!(max_error, 2.0);
         let mean = mean_error(&time, &[1.0, 1.0, 1.0, 1.0], &[0.0, 0.0, 3.0, 1.0], 1.0);
         assert!((mean - (-1.0 / 3.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn degenerate_inputs_give_nan_and_correlation_is_pearsons() {
+        assert!(correlation(&[1.0, 1.0], &[2.0, 3.0]).is_nan());
+        assert!(rms(&[]).is_nan());
+        assert_eq!(max_abs_error(&[], &[]), 0.0);
+        assert!((correlation(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.5]) - 0.9986).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_wider_band_settles_earlier() {
+        let time: Vec<f64> = (0..10).map(f64::from).collect();
+        let values = [0.0, 0.5, 1.2, 1.05, 0.99, 1.0, 1.0, 1.0, 1.0, 1.0];
+        let two_percent = step_response(&time, &values, (0.0, 1.0), 0.0, 0.02);
+        assert_eq!(two_percent.settling_time, Some(4.0));
+        assert!((two_percent.overshoot_percent - 20.0).abs() < 1e-12);
+        let ten_percent = step_response(&time, &values, (0.0, 1.0), 0.0, 0.1);
+        assert_eq!(ten_percent.settling_time, Some(3.0));
     }
 }
