@@ -655,6 +655,29 @@ mod tests {
     }
 
     #[test]
+    fn a_bad_friction_row_points_at_itself_and_at_the_row_before() {
+        for points in [
+            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)],
+            [(0.0, 0.0), (2.0, 0.0), (1.0, 1.0)],
+        ] {
+            let mut context = Context::default();
+            assert!(
+                friction_table(&points, &rows(&points), Span::new(0, 50), &mut context).is_none()
+            );
+            let [diagnostic] = &context.diagnostics[..] else {
+                panic!("one diagnostic for {points:?}")
+            };
+            assert_eq!(diagnostic.primary.span, Span::new(20, 22), "{points:?}");
+            let secondary: Vec<Span> = diagnostic
+                .secondary
+                .iter()
+                .map(|label| label.span)
+                .collect();
+            assert_eq!(secondary, [Span::new(10, 12)], "{points:?}");
+        }
+    }
+
+    #[test]
     fn the_triangle_inequality_tolerance_is_a_billionth_of_the_trace() {
         let diagonal = |a: f64, b: f64, c: f64| [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]];
         // diag(1, 2, 3 + ε): the trace is 6, so the tolerance is 6e-9. Excesses of 5.5e-9 and
