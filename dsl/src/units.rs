@@ -764,8 +764,17 @@ mod tests {
             readable(Dimension::NONE),
             "no unit (a plain number or an angle)"
         );
-        // A dimension without a conventional name reads in SI base units.
+        // A dimension without a conventional name reads in SI base units (and none of the
+        // reciprocal names above is given to its inverse).
         assert_eq!(readable(Dimension::mechanical(0, 3, 0, 0)), "m^3");
+        for (dimension, spelling) in [
+            (Dimension::TIME, "s"),
+            (Dimension::mechanical(0, 0, 2, 0), "s^2"),
+            (Dimension::mechanical(0, 1, 1, 0), "m*s"),
+            (Dimension::mechanical(0, 1, 2, 0), "m*s^2"),
+        ] {
+            assert_eq!(readable(dimension), spelling);
+        }
     }
     #[test]
     fn a_written_power_is_bounded_even_on_a_dimensionless_unit() {
