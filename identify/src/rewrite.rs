@@ -121,12 +121,13 @@ fn names<'e>(expr: &'e Expr, out: &mut Vec<&'e str>) {
     }
 }
 
-/// A literal `number unit` or `-number unit`: the range holding the signed number, and the
-/// unit's SI scale.
+/// A literal `number unit` or `-number unit`: the range holding the signed number (the minus
+/// included), and the unit's SI scale. The text written over that range is the signed value
+/// divided by the scale.
 fn literal(expr: &Expr) -> Option<(Span, f64)> {
-    let (start, inner) = match &expr.kind {
-        ExprKind::Negate(inner) => (expr.span.start, inner.as_ref()),
-        _ => (expr.span.start, expr),
+    let inner = match &expr.kind {
+        ExprKind::Negate(inner) => inner.as_ref(),
+        _ => expr,
     };
     match &inner.kind {
         ExprKind::Quantity {
@@ -136,11 +137,8 @@ fn literal(expr: &Expr) -> Option<(Span, f64)> {
                 None => 1.0,
                 Some(unit) => evaluate_unit(unit).ok()?.scale(),
             };
-            let negated = !std::ptr::eq(inner, expr);
-            (scale.is_finite() && scale != 0.0).then_some((
-                Span::new(start, number_span.end),
-                if negated { -scale } else { scale },
-            ))
+            (scale.is_finite() && scale != 0.0)
+                .then_some((Span::new(expr.span.start, number_span.end), scale))
         }
         _ => None,
     }

@@ -2,61 +2,29 @@
 //! `models/truth/three-dof-direct-drive.plant` (the forearm's mass ×1.1, every friction table
 //! ×1.3) with realistic sensors, identified with the nominal model.
 
-use std::path::Path;
+mod common;
 
-use plantc_dsl::ir::{Model, Plant};
-use plantc_identify::{Experiment, LogInput, Options, Request};
-use plantc_runtime::scenario::{self, RunOptions};
-
-fn load(relative: &str) -> (String, plantc_dsl::Compiled) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join(relative);
-    let source = std::fs::read_to_string(&path).expect("model file");
-    let compiled = plantc_dsl::compile(&source);
-    (source, compiled)
-}
-
-fn model(compiled: &plantc_dsl::Compiled) -> &Model {
-    compiled.model.as_ref().expect("the model compiles")
-}
+use common::{identify, load, log_of, simulate};
+use plantc_dsl::ir::Plant;
+use plantc_identify::Experiment;
 
 #[test]
 fn sweeps_recover_gravity_within_1_percent_and_friction_within_3_percent() {
     // Measured (default sweeps, seed 0): gravity amplitude shoulder +0.009 %, elbow +0.014 %;
     // friction at every tabulated velocity ≥ 0.05 rad/s between −0.44 % and +0.22 % of the
     // truth's (−1.1 % at 0.01 rad/s).
-    let (source, nominal) = load("models/three-dof-direct-drive.plant");
-    let (_, truth) = load("models/truth/three-dof-direct-drive.plant");
-    let options = RunOptions {
-        duration: None,
-        realistic_sensors: true,
-        seed: 0,
-        progress: None,
-    };
+    let nominal = load("models/three-dof-direct-drive.plant");
+    let truth = load("models/truth/three-dof-direct-drive.plant");
     let mut logs = Vec::new();
     let mut true_gravity = Vec::new();
     for joint in 1..=3 {
         let name = format!("constant-velocity-sweep-j{joint}");
-        let outcome = scenario::run_against(model(&nominal), model(&truth), &name, &options)
-            .expect("the sweep runs");
+        let outcome = simulate(&nominal.model, &truth.model, &name);
         true_gravity.push(outcome.summary["gravity_amplitude_true"]);
-        logs.push(LogInput {
-            name: format!("{name}.csv"),
-            bytes: outcome.trace.to_csv().into_bytes(),
-        });
+        logs.push(log_of(&name, &outcome));
     }
-    let request = Request {
-        model: model(&nominal),
-        source_map: &nominal.source_map,
-        source: &source,
-        experiment: Experiment::ConstantVelocity,
-        logs: &logs,
-        options: &Options::default(),
-        progress: None,
-    };
-    let identification = plantc_identify::identify(&request).expect("identifies");
-    let Plant::Manipulator(true_arm) = &model(&truth).plant else {
+    let identification = identify(&nominal, Experiment::ConstantVelocity, &logs);
+    let Plant::Manipulator(true_arm) = &truth.model.plant else {
         panic!("an arm");
     };
     for (joint, &gravity) in true_arm.joints.iter().zip(&true_gravity) {
@@ -93,6 +61,25 @@ fn sweeps_recover_gravity_within_1_percent_and_friction_within_3_percent() {
             assert!(estimate.applied, "{path}");
         }
     }
+    // identified.plant compiles and its tables carry every applied estimate, signs included
+    // (negative velocities have negative friction).
     let compiled = plantc_dsl::compile(&identification.identified_plant);
-    assert!(compiled.model.is_some(), "identified.plant compiles");
+    let Some(Plant::Manipulator(identified)) = compiled.model.map(|model| model.plant) else {
+        panic!("identified.plant compiles to an arm");
+    };
+    for estimate in identification.findings.estimates.iter().filter(|e| e.applied) {
+        let path: Vec<&str> = estimate.paths[0].split('.').collect();
+        let ["joint", name, "friction", "table", row, "torque"] = path.as_slice() else {
+            panic!("a friction table row, not {}", estimate.paths[0]);
+        };
+        let joint = identified.joints.iter().find(|joint| joint.name == *name);
+        let table = joint.and_then(|joint| joint.friction.table.as_ref());
+        let written = table.expect("a friction table").torque[row.parse::<usize>().unwrap()];
+        assert!(
+            (written / estimate.value - 1.0).abs() < 1e-3,
+            "{}: written {written} N*m, identified {} N*m",
+            estimate.paths[0],
+            estimate.value
+        );
+    }
 }

@@ -3,58 +3,19 @@
 //! the damping ×1.6 and the rotor inertia ×1.1) with realistic sensors, identify with the
 //! nominal model, and compare with the truth's numbers.
 
-use std::path::Path;
+mod common;
 
-use plantc_dsl::ir::{Model, Plant};
-use plantc_identify::{Estimate, Experiment, Identification, LogInput, Options, Request};
-use plantc_runtime::scenario::{self, RunOptions};
+use common::{identify, load, log_of, simulate};
+use plantc_dsl::ir::Plant;
+use plantc_identify::{Estimate, Experiment, Identification};
 
-struct Loaded {
-    source: String,
-    model: Model,
-    source_map: plantc_dsl::SourceMap,
-}
-
-fn load(relative: &str) -> Loaded {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join(relative);
-    let source = std::fs::read_to_string(&path).expect("model file");
-    let compiled = plantc_dsl::compile(&source);
-    Loaded {
-        model: compiled.model.expect("the model compiles"),
-        source_map: compiled.source_map,
-        source,
-    }
-}
-
-/// Simulates `scenario` (default duration, seed 0, realistic sensors) on the truth's plant and
-/// identifies `experiment` from its trace with the nominal model.
+/// Simulates `scenario_name` (default duration, seed 0, realistic sensors) on the truth's
+/// plant and identifies `experiment` from its trace with the nominal model.
 fn round_trip(scenario_name: &str, experiment: Experiment) -> Identification {
     let nominal = load("models/three-inertia.plant");
     let truth = load("models/truth/three-inertia.plant");
-    let options = RunOptions {
-        duration: None,
-        realistic_sensors: true,
-        seed: 0,
-        progress: None,
-    };
-    let outcome = scenario::run_against(&nominal.model, &truth.model, scenario_name, &options)
-        .expect("the experiment runs");
-    let logs = [LogInput {
-        name: format!("{scenario_name}.csv"),
-        bytes: outcome.trace.to_csv().into_bytes(),
-    }];
-    let request = Request {
-        model: &nominal.model,
-        source_map: &nominal.source_map,
-        source: &nominal.source,
-        experiment,
-        logs: &logs,
-        options: &Options::default(),
-        progress: None,
-    };
-    plantc_identify::identify(&request).expect("the log identifies")
+    let outcome = simulate(&nominal.model, &truth.model, scenario_name);
+    identify(&nominal, experiment, &[log_of(scenario_name, &outcome)])
 }
 
 fn estimate<'a>(identification: &'a Identification, path: &str) -> &'a Estimate {
