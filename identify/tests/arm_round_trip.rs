@@ -67,7 +67,12 @@ fn sweeps_recover_gravity_within_1_percent_and_friction_within_3_percent() {
     let Some(Plant::Manipulator(identified)) = compiled.model.map(|model| model.plant) else {
         panic!("identified.plant compiles to an arm");
     };
-    for estimate in identification.findings.estimates.iter().filter(|e| e.applied) {
+    for estimate in identification
+        .findings
+        .estimates
+        .iter()
+        .filter(|e| e.applied)
+    {
         let path: Vec<&str> = estimate.paths[0].split('.').collect();
         let ["joint", name, "friction", "table", row, "torque"] = path.as_slice() else {
             panic!("a friction table row, not {}", estimate.paths[0]);

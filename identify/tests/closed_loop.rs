@@ -1,0 +1,276 @@
+//! Closing the loop: the controllers built from `identified.plant` run against the truth plant
+//! and their tracking is compared with the same controllers built from the truth's own numbers
+//! and from the nominal model (docs/IDENTIFICATION.md, "Closing the loop"). Every run: the
+//! scenario's default duration, seed 0, realistic sensors. The controllers are the runtime's,
+//! built from each model as `plantc simulate MODEL --truth TRUE.plant` builds them.
+
+mod common;
+
+use common::{Loaded, identify, load, log_of, simulate};
+use plantc_dsl::ir::Plant;
+use plantc_identify::{Experiment, Identification};
+use plantc_runtime::chain::metrics::error_statistics;
+
+/// The chain identified as docs/IDENTIFICATION.md describes: the actuator from a free run,
+/// then the couplings from an excitation designed with the updated model.
+fn identified_chain(nominal: &Loaded, truth: &Loaded) -> Loaded {
+    let free_run = simulate(&nominal.model, &truth.model, "free-run");
+    let actuator = identify(
+        nominal,
+        Experiment::FreeRun,
+        &[log_of("free-run", &free_run)],
+    );
+    let actuator = Loaded::from_source(actuator.identified_plant);
+    let excitation = simulate(&actuator.model, &truth.model, "excitation");
+    let couplings = identify(
+        &actuator,
+        Experiment::Excitation,
+        &[log_of("excitation", &excitation)],
+    );
+    Loaded::from_source(couplings.identified_plant)
+}
+
+/// What a `pid-*` run of the model's PID target shows, rad.
+struct PidRun {
+    /// RMS of the target's true position minus the reference over the whole run.
+    tracking_rms: f64,
+    /// RMS error of the estimate of the target's position the PID acts on (the model
+    /// observer's), after the observers' start-up.
+    estimate_rms: f64,
+}
+
+/// The `pid-*` scenario of the model's PID target, with the controller and observers of
+/// `model` on the truth's plant.
+fn pid_run(model: &Loaded, truth: &Loaded) -> PidRun {
+    let Plant::Chain(chain) = &model.model.plant else {
+        panic!("a chain");
+    };
+    let target = chain.pid.as_ref().expect("a PID").target.0;
+    let mass = &chain.masses[target].name;
+    let outcome = simulate(&model.model, &truth.model, &format!("pid-m{}", target + 1));
+    let column = |name: &str| outcome.trace.column(name).expect(name);
+    let (tracking_rms, _) = error_statistics(
+        &column("time"),
+        &column(&format!("theta_{mass}_true")),
+        &column("reference"),
+        0.0,
+    );
+    PidRun {
+        tracking_rms,
+        estimate_rms: outcome.summary[&format!("theta_{mass}_model_error_rms_rad")],
+    }
+}
+
+#[test]
+fn chain_pid_built_from_the_identified_model_tracks_and_estimates_like_the_truth() {
+    // Measured (truth models/truth/three-inertia.plant, pid-m3, 5 s, seed 0):
+    //   tracking RMS  truth 0.335575 rad, identified 0.335576 (+0.0004 %), nominal 0.335310
+    //                 (−0.08 %);
+    //   m3 estimate RMS error  truth 0.459 mrad, identified 0.459 (−0.03 %), nominal 1.947
+    //                 (4.24 × the truth's).
+    // The tracking is not worse with the nominal model: this PID closes its loop near
+    // 10 rad/s, far below the chain's modes (≥ 24 rad/s anchored), and its disturbance
+    // observer turns the rotor into its nominal inertia whatever the true one, so the
+    // stiffness, damping and inertia errors of the nominal model reach the loop only through
+    // the m3 estimate, whose error (≈ 2 mrad) is small beside the step response's own
+    // tracking error. The model's effect is on the estimate, which is where it is checked.
+    let nominal = load("models/three-inertia.plant");
+    let truth = load("models/truth/three-inertia.plant");
+    let identified = identified_chain(&nominal, &truth);
+    let with_truth = pid_run(&truth, &truth);
+    let with_identified = pid_run(&identified, &truth);
+    let with_nominal = pid_run(&nominal, &truth);
+    let tracking = with_identified.tracking_rms / with_truth.tracking_rms - 1.0;
+    assert!(
+        tracking.abs() < 0.10,
+        "identified tracking {:+.3} % of the truth's",
+        100.0 * tracking
+    );
+    let estimate = with_identified.estimate_rms / with_truth.estimate_rms - 1.0;
+    assert!(
+        estimate.abs() < 0.10,
+        "identified estimate error {:+.3} % of the truth's",
+        100.0 * estimate
+    );
+    // Measurably worse: 4.24 × measured; 2 × leaves room for another seed or integrator and
+    // still separates the nominal from the identified model's ±10 %.
+    let nominal_ratio = with_nominal.estimate_rms / with_truth.estimate_rms;
+    assert!(
+        nominal_ratio > 2.0,
+        "nominal estimate error only {nominal_ratio:.2} × the truth's"
+    );
+    // The tracking's insensitivity is a measured property of this PID (−0.08 %): if it stops
+    // holding, the loop has become model-sensitive and the tracking itself should be compared.
+    let nominal_tracking = with_nominal.tracking_rms / with_truth.tracking_rms - 1.0;
+    assert!(
+        nominal_tracking.abs() < 0.01,
+        "nominal tracking {:+.3} % of the truth's",
+        100.0 * nominal_tracking
+    );
+}
+
+/// Identifies `constant-velocity` from the sweeps of every joint simulated against `truth`.
+fn identified_arm(nominal: &Loaded, truth: &Loaded) -> Identification {
+    let Plant::Manipulator(arm) = &nominal.model.plant else {
+        panic!("an arm");
+    };
+    let logs: Vec<_> = (1..=arm.joints.len())
+        .map(|joint| format!("constant-velocity-sweep-j{joint}"))
+        .map(|name| log_of(&name, &simulate(&nominal.model, &truth.model, &name)))
+        .collect();
+    identify(nominal, Experiment::ConstantVelocity, &logs)
+}
+
+/// RMS of the true contact force minus its command after the transient, N.
+fn force_tracking_rms(model: &Loaded, truth: &Loaded, scenario: &str) -> f64 {
+    simulate(&model.model, &truth.model, scenario).summary["force_tracking_rms_error"]
+}
+
+/// The nominal arm with the truth's friction tables and the nominal forearm: the part of the
+/// truth that `constant-velocity` writes into `identified.plant`.
+fn friction_only_truth(nominal: &Loaded, truth: &Loaded) -> Loaded {
+    let mass_path = "link.forearm.mass";
+    let span = |loaded: &Loaded| loaded.source_map.get(mass_path).expect(mass_path).range();
+    let mut source = truth.source.clone();
+    source.replace_range(span(truth), &nominal.source[span(nominal)]);
+    let friction_only = Loaded::from_source(source);
+    let (Plant::Manipulator(made), Plant::Manipulator(wanted)) =
+        (&friction_only.model.plant, &nominal.model.plant)
+    else {
+        panic!("arms");
+    };
+    assert_eq!(made.links, wanted.links, "the nominal links");
+    friction_only
+}
+
+#[test]
+fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() {
+    // Measured (truth: the nominal arm with the tables of
+    // models/truth/three-dof-direct-drive.plant, friction ×1.3; seed 0), force tracking RMS:
+    //   force-step  truth 3.787 mN, identified 3.838 mN (+1.3 %), nominal 35.39 mN (9.3 ×);
+    //   force-sine  truth 0.8520 N, identified 0.8592 N (+0.8 %), nominal 1.1608 N (1.36 ×).
+    // The step holds the force while the tool slides 20 mm along x at ≈ 0.05 rad/s per joint,
+    // in the Stribeck region where the tables are largest; the sine's error is mostly the
+    // loop's own lag at 1 Hz, which no model changes, so the nominal's excess is smaller.
+    let nominal = load("models/three-dof-direct-drive.plant");
+    let truth = friction_only_truth(&nominal, &load("models/truth/three-dof-direct-drive.plant"));
+    let identified = Loaded::from_source(identified_arm(&nominal, &truth).identified_plant);
+    // Measurably worse: 9.3 × and 1.36 × measured; the margins are about two thirds of the
+    // measured excess, far outside the identified model's ±10 %.
+    for (scenario, worse) in [("force-step", 4.0), ("force-sine", 1.2)] {
+        let with_truth = force_tracking_rms(&truth, &truth, scenario);
+        let with_identified = force_tracking_rms(&identified, &truth, scenario);
+        let with_nominal = force_tracking_rms(&nominal, &truth, scenario);
+        let identified_change = with_identified / with_truth - 1.0;
+        assert!(
+            identified_change.abs() < 0.10,
+            "{scenario}: identified {:+.2} % of the truth's {with_truth:.4e} N",
+            100.0 * identified_change
+        );
+        let nominal_ratio = with_nominal / with_truth;
+        assert!(
+            nominal_ratio > worse,
+            "{scenario}: nominal only {nominal_ratio:.2} × the truth's {with_truth:.4e} N"
+        );
+    }
+}
+
+#[test]
+fn arm_force_control_needs_the_forearm_mass_the_sweeps_report() {
+    // Measured (truth models/truth/three-dof-direct-drive.plant: forearm mass ×1.1 and friction
+    // ×1.3; seed 0), force tracking RMS:
+    //                         force-sine         force-step
+    //   truth                 0.8743 N           3.817 mN
+    //   identified.plant      2.1522 N (2.46 ×)  1.9002 N
+    //   ... + forearm mass    0.8796 N (+0.6 %)  4.464 mN (+0.65 mN)
+    //   nominal               2.3023 N (2.63 ×)  1.9151 N
+    // constant-velocity writes the friction tables and only reports the gravity amplitudes
+    // (they mix the masses and centres of mass of every link beyond the joint); the 0.25 kg
+    // the forearm gained is 0.52 N*m of gravity at the elbow and up to 1.5 N*m at the
+    // shoulder, which the torque estimator reads as contact force. The elbow's amplitude gives
+    // the forearm's mass (2.7504 kg, +0.014 %), and with it the loop closes. The step holds a
+    // constant force, so with the true numbers its error is the sensors' noise floor alone
+    // (3.8 mN on 10 N); there the 0.4 g left of the mass's error (0.8 mN*m at the elbow)
+    // shows as +17 %, and the step is judged against the commanded force instead.
+    let nominal = load("models/three-dof-direct-drive.plant");
+    let truth = load("models/truth/three-dof-direct-drive.plant");
+    let identification = identified_arm(&nominal, &truth);
+    let identified = Loaded::from_source(identification.identified_plant.clone());
+    let with_mass = with_outermost_mass_from_gravity(&identified, &identification);
+    let runs = |scenario: &str| {
+        [&truth, &identified, &with_mass, &nominal]
+            .map(|model| force_tracking_rms(model, &truth, scenario))
+    };
+    let [with_truth, with_identified, with_forearm_mass, with_nominal] = runs("force-sine");
+    let change = with_forearm_mass / with_truth - 1.0;
+    assert!(
+        change.abs() < 0.10,
+        "force-sine with the forearm mass {:+.2} % of the truth's {with_truth:.4} N",
+        100.0 * change
+    );
+    // Measurably worse: 2.63 × and 2.46 × measured; 1.5 × keeps a wide margin and is far
+    // outside ±10 %. The second documents what identified.plant alone lacks: should
+    // constant-velocity learn to write the masses, it fails and the mass step above goes.
+    for (what, rms) in [
+        ("nominal", with_nominal),
+        ("identified.plant alone", with_identified),
+    ] {
+        let ratio = rms / with_truth;
+        assert!(
+            ratio > 1.5,
+            "force-sine {what}: only {ratio:.2} × the truth's"
+        );
+    }
+    let [step_truth, step_identified, step_forearm_mass, step_nominal] = runs("force-step");
+    // Within 0.1 % of the commanded 10 N of the truth's noise floor; 0.065 % measured.
+    let commanded = 10.0;
+    assert!(
+        (step_forearm_mass - step_truth).abs() < 1e-3 * commanded,
+        "force-step with the forearm mass {step_forearm_mass:.4e} N, truth {step_truth:.4e} N"
+    );
+    for (what, rms) in [
+        ("nominal", step_nominal),
+        ("identified.plant alone", step_identified),
+    ] {
+        assert!(
+            rms > 0.05 * commanded,
+            "force-step {what}: {rms:.4e} N, truth {step_truth:.4e} N"
+        );
+    }
+}
+
+/// `identified` with the outermost link's mass set from the gravity amplitude its joint's
+/// sweep reports, `m = A / (g r)`, `r` the distance of the link's centre of mass from the
+/// joint axis (the model's, held): the step a user takes by hand from `report.json`.
+fn with_outermost_mass_from_gravity(
+    identified: &Loaded,
+    identification: &Identification,
+) -> Loaded {
+    let Plant::Manipulator(arm) = &identified.model.plant else {
+        panic!("an arm");
+    };
+    let (joint, link) = (
+        arm.joints.last().expect("joints"),
+        arm.links.last().expect("links"),
+    );
+    let amplitude =
+        identification.findings.details["joints"][joint.name.as_str()]["gravity_amplitude_nm"]
+            .as_f64()
+            .expect("the outermost joint's gravity amplitude");
+    let along = |a: &[f64; 3], b: &[f64; 3]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let com = link.center_of_mass;
+    let axial = along(&com, &joint.axis) / along(&joint.axis, &joint.axis);
+    let radial: Vec<f64> = com
+        .iter()
+        .zip(&joint.axis)
+        .map(|(c, a)| c - axial * a)
+        .collect();
+    let lever = radial.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let gravity = along(&arm.gravity, &arm.gravity).sqrt();
+    let mass = amplitude / (gravity * lever);
+    let path = format!("link.{}.mass", link.name);
+    let span = identified.source_map.get(&path).expect("the mass's place");
+    let mut source = identified.source.clone();
+    source.replace_range(span.range(), &format!("{mass} kg"));
+    Loaded::from_source(source)
+}
