@@ -9,7 +9,6 @@ mod common;
 use common::{Loaded, identify, load, log_of, simulate};
 use plantc_dsl::ir::Plant;
 use plantc_identify::{Experiment, Identification};
-use plantc_runtime::chain::metrics::error_statistics;
 
 /// The chain identified as docs/IDENTIFICATION.md describes: the actuator from a free run,
 /// then the couplings from an excitation designed with the updated model.
@@ -48,15 +47,8 @@ fn pid_run(model: &Loaded, truth: &Loaded) -> PidRun {
     let target = chain.pid.as_ref().expect("a PID").target.0;
     let mass = &chain.masses[target].name;
     let outcome = simulate(&model.model, &truth.model, &format!("pid-m{}", target + 1));
-    let column = |name: &str| outcome.trace.column(name).expect(name);
-    let (tracking_rms, _) = error_statistics(
-        &column("time"),
-        &column(&format!("theta_{mass}_true")),
-        &column("reference"),
-        0.0,
-    );
     PidRun {
-        tracking_rms,
+        tracking_rms: outcome.summary["tracking_error_rms_rad"],
         estimate_rms: outcome.summary[&format!("theta_{mass}_model_error_rms_rad")],
     }
 }

@@ -42,8 +42,9 @@
 //! of the trivial estimate `θ̂_i = θ_m`), and each position observer's RMS error divided by it
 //! (`theta_<mass>_<observer>_error_relative`; an observer is useful only below 1); for
 //! `pid-*`, `settling_time_2pct_s` (absent when the run ends unsettled, then `settled` = 0),
-//! `overshoot_percent`, `steady_state_error_rad` (mean over the last 10 % of the run) and
-//! `current_peak_a`; definitions in [`crate::chain::metrics`].
+//! `overshoot_percent`, `steady_state_error_rad` (mean over the last 10 % of the run),
+//! `tracking_error_rms_rad` (RMS of the target's true position minus the reference over the
+//! whole run) and `current_peak_a`; definitions in [`crate::chain::metrics`].
 
 use plantc_dsl::ir::{self, Model};
 
@@ -418,6 +419,9 @@ fn summarize(chain: &ir::Chain, trace: &Trace, pid_target: Option<usize>) -> Sum
             .column(&format!("theta_{}_true", chain.masses[target].name))
             .unwrap_or_default();
         let figures = step_response(&time, &response, 0.0, PID_STEP, PID_STEP_TIME);
+        let reference = trace.column("reference").unwrap_or_default();
+        let (tracking, _) = error_statistics(&time, &response, &reference, 0.0);
+        summary.insert("tracking_error_rms_rad".into(), tracking);
         match figures.settling_time {
             Some(settling) => {
                 summary.insert("settling_time_2pct_s".into(), settling);
