@@ -2,13 +2,30 @@
 //! and their tracking is compared with the same controllers built from the truth's own numbers
 //! and from the nominal model (docs/IDENTIFICATION.md, "Closing the loop"). Every run: the
 //! scenario's default duration, seed 0, realistic sensors. The controllers are the runtime's,
-//! built from each model as `plantc simulate MODEL --truth TRUE.plant` builds them.
+//! built from each model as `plantc simulate MODEL --truth TRUE.plant` builds them;
+//! `identified.plant` also regenerates the embedded code (`plantc generate`), whose closed
+//! loop reproduces the runtime's (`tests/tests/chain_lockstep.rs`,
+//! `tests/tests/manipulator_control_force.rs`).
 
 mod common;
 
 use common::{Loaded, identify, load, log_of, simulate};
+use plantc_codegen::{EmitOptions, Float};
 use plantc_dsl::ir::Plant;
 use plantc_identify::{Experiment, Identification};
+
+/// The generated crate's `lib.rs` for `model`, which must generate without warnings.
+fn regenerate(model: &Loaded) -> String {
+    let options = EmitOptions {
+        float: Float::F64,
+        module: false,
+        model_path: "identified.plant".into(),
+    };
+    let generated = plantc_codegen::generate(&model.model, &model.source_map, &options)
+        .unwrap_or_else(|errors| panic!("the model generates: {errors:?}"));
+    assert!(generated.warnings.is_empty(), "{:?}", generated.warnings);
+    generated.lib_rs
+}
 
 /// The chain identified as docs/IDENTIFICATION.md describes: the actuator from a free run,
 /// then the couplings from an excitation designed with the updated model.
@@ -69,6 +86,11 @@ fn chain_pid_built_from_the_identified_model_tracks_and_estimates_like_the_truth
     let nominal = load("models/three-inertia.plant");
     let truth = load("models/truth/three-inertia.plant");
     let identified = identified_chain(&nominal, &truth);
+    assert_ne!(
+        regenerate(&identified),
+        regenerate(&nominal),
+        "the identified numbers reach the code"
+    );
     let with_truth = pid_run(&truth, &truth);
     let with_identified = pid_run(&identified, &truth);
     let with_nominal = pid_run(&nominal, &truth);
@@ -147,6 +169,11 @@ fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() 
     let nominal = load("models/three-dof-direct-drive.plant");
     let truth = friction_only_truth(&nominal, &load("models/truth/three-dof-direct-drive.plant"));
     let identified = Loaded::from_source(identified_arm(&nominal, &truth).identified_plant);
+    assert_ne!(
+        regenerate(&identified),
+        regenerate(&nominal),
+        "the identified numbers reach the code"
+    );
     // Measurably worse: 9.3 × and 1.36 × measured; the margins are about two thirds of the
     // measured excess, far outside the identified model's ±10 %.
     for (scenario, worse) in [("force-step", 4.0), ("force-sine", 1.2)] {
