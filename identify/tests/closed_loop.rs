@@ -14,8 +14,15 @@ use plantc_codegen::{EmitOptions, Float};
 use plantc_dsl::ir::Plant;
 use plantc_identify::{Experiment, Identification};
 
-/// The generated crate's `lib.rs` for `model`, which must generate without warnings.
-fn regenerate(model: &Loaded) -> String {
+/// What `plantc generate` makes of a model: the crate's `lib.rs` and the codes of its
+/// warnings (the loop analysis' margins).
+struct Regenerated {
+    lib_rs: String,
+    warnings: Vec<&'static str>,
+}
+
+/// Generates the crate for `model`, which must generate.
+fn regenerate(model: &Loaded) -> Regenerated {
     let options = EmitOptions {
         float: Float::F64,
         module: false,
@@ -23,8 +30,30 @@ fn regenerate(model: &Loaded) -> String {
     };
     let generated = plantc_codegen::generate(&model.model, &model.source_map, &options)
         .unwrap_or_else(|errors| panic!("the model generates: {errors:?}"));
-    assert!(generated.warnings.is_empty(), "{:?}", generated.warnings);
-    generated.lib_rs
+    Regenerated {
+        lib_rs: generated.lib_rs,
+        warnings: generated
+            .warnings
+            .iter()
+            .map(|warning| warning.code)
+            .collect(),
+    }
+}
+
+/// `identified` regenerates, with other numbers than `nominal` and no warning the nominal
+/// model does not have.
+fn check_regenerates(identified: &Loaded, nominal: &Loaded) {
+    let (identified, nominal) = (regenerate(identified), regenerate(nominal));
+    assert_ne!(
+        identified.lib_rs, nominal.lib_rs,
+        "the identified numbers reach the code"
+    );
+    for code in &identified.warnings {
+        assert!(
+            nominal.warnings.contains(code),
+            "identified.plant adds {code}"
+        );
+    }
 }
 
 /// The chain identified as docs/IDENTIFICATION.md describes: the actuator from a free run,
@@ -86,11 +115,7 @@ fn chain_pid_built_from_the_identified_model_tracks_and_estimates_like_the_truth
     let nominal = load("models/three-inertia.plant");
     let truth = load("models/truth/three-inertia.plant");
     let identified = identified_chain(&nominal, &truth);
-    assert_ne!(
-        regenerate(&identified),
-        regenerate(&nominal),
-        "the identified numbers reach the code"
-    );
+    check_regenerates(&identified, &nominal);
     let with_truth = pid_run(&truth, &truth);
     let with_identified = pid_run(&identified, &truth);
     let with_nominal = pid_run(&nominal, &truth);
@@ -163,19 +188,15 @@ fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() 
     // models/truth/three-dof-direct-drive.plant, friction ×1.3; seed 0), force tracking RMS:
     //   force-step  truth 3.787 mN, identified 3.838 mN (+1.3 %), nominal 35.39 mN (9.3 ×);
     //   force-sine  truth 0.8520 N, identified 0.8592 N (+0.8 %), nominal 1.1608 N (1.36 ×).
-    // The step holds the force while the tool slides 20 mm along x at ≈ 0.05 rad/s per joint,
-    // in the Stribeck region where the tables are largest; the sine's error is mostly the
+    // The step holds the force while the tool slides 20 mm along x in 0.6 s: slow joint
+    // motion, where the tables' Stribeck hump is largest. The sine's error is mostly the
     // loop's own lag at 1 Hz, which no model changes, so the nominal's excess is smaller.
     let nominal = load("models/three-dof-direct-drive.plant");
     let truth = friction_only_truth(&nominal, &load("models/truth/three-dof-direct-drive.plant"));
     let identified = Loaded::from_source(identified_arm(&nominal, &truth).identified_plant);
-    assert_ne!(
-        regenerate(&identified),
-        regenerate(&nominal),
-        "the identified numbers reach the code"
-    );
-    // Measurably worse: 9.3 × and 1.36 × measured; the margins are about two thirds of the
-    // measured excess, far outside the identified model's ±10 %.
+    check_regenerates(&identified, &nominal);
+    // Measurably worse: 4 × and 1.2 ×, well inside the measured 9.3 × and 1.36 × and far
+    // outside the identified model's ±10 %.
     for (scenario, worse) in [("force-step", 4.0), ("force-sine", 1.2)] {
         let with_truth = force_tracking_rms(&truth, &truth, scenario);
         let with_identified = force_tracking_rms(&identified, &truth, scenario);
