@@ -20,7 +20,7 @@ fn sweeps_recover_gravity_within_1_percent_and_friction_within_3_percent() {
     for joint in 1..=3 {
         let name = format!("constant-velocity-sweep-j{joint}");
         let outcome = simulate(&nominal.model, &truth.model, &name);
-        true_gravity.push(outcome.summary["gravity_amplitude_true"]);
+        true_gravity.push(outcome.summary["gravity_amplitude_true_nm"]);
         logs.push(log_of(&name, &outcome));
     }
     let identification = identify(&nominal, Experiment::ConstantVelocity, &logs);

@@ -162,7 +162,7 @@ fn identified_arm(nominal: &Loaded, truth: &Loaded) -> Identification {
 
 /// RMS of the true contact force minus its command after the transient, N.
 fn force_tracking_rms(model: &Loaded, truth: &Loaded, scenario: &str) -> f64 {
-    simulate(&model.model, &truth.model, scenario).summary["force_tracking_rms_error"]
+    simulate(&model.model, &truth.model, scenario).summary["force_tracking_rms_error_n"]
 }
 
 /// The nominal arm with the truth's friction tables and the nominal forearm: the part of the
