@@ -258,3 +258,7 @@ pub const ILL_CONDITIONED: &str = "W0801";
 pub const EXPRESSION_REPLACED: &str = "W0802";
 /// A measured friction point at a velocity that matches no row of the model's friction table.
 pub const UNMATCHED_VELOCITY: &str = "W0803";
+/// Link masses whose gravity the constant-velocity sweeps cannot tell apart (their columns of
+/// the mass regression are collinear, or there are fewer equations than masses):
+/// `identified.plant` keeps the model's values.
+pub const MASSES_NOT_SEPARATED: &str = "W0804";

@@ -4,9 +4,9 @@
 //! In: logs of sweeps (`plantc simulate --scenario constant-velocity-sweep-jN`, or the same
 //! experiment on hardware): in each, one revolute joint moves at a list of velocities of both
 //! signs while the others are held. Out: per joint, the gravity sinusoid `A cos(q + φ)` it
-//! feels with the others held (report only: it mixes the masses and centres of mass of every
-//! link beyond it), and the friction at each logged velocity, written into the rows of the
-//! joint's friction table at that velocity.
+//! feels with the others held (reported), the link masses those sinusoids determine with the
+//! centres of mass held ([`crate::link_masses`], written), and the friction at each logged
+//! velocity, written into the rows of the joint's friction table at that velocity.
 //!
 //! Method. The moving joint of a log is the one whose position spans the widest range. Its
 //! position is filtered forward and backward ([`CUTOFF`]) and differenced centrally; the
@@ -59,6 +59,16 @@ struct JointData {
     /// Each level's velocity (mean of its plateaus' medians) and sample count.
     levels: Vec<(f64, usize)>,
     logs: Vec<usize>,
+    /// Sum over the plateau samples of every joint's position, SI.
+    held_sum: Vec<f64>,
+}
+
+/// What one log gives: the moving joint, its plateau samples `(angle, joint torque, plateau
+/// velocity)`, and every joint's summed position over those samples.
+struct Samples {
+    joint: usize,
+    samples: Vec<(f64, f64, f64)>,
+    held_sum: Vec<f64>,
 }
 
 impl JointData {
@@ -91,9 +101,17 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
     let mut problems = Vec::new();
     for (index, log) in logs.iter().enumerate() {
         match joint_samples(request, arm, log, &filter) {
-            Ok((joint, samples)) => {
+            Ok(Samples {
+                joint,
+                samples,
+                held_sum,
+            }) => {
                 let data = joints.entry(joint).or_default();
                 data.logs.push(index);
+                data.held_sum.resize(held_sum.len(), 0.0);
+                for (sum, add) in data.held_sum.iter_mut().zip(held_sum) {
+                    *sum += add;
+                }
                 for (angle, torque, velocity) in samples {
                     let level = data.level_of(velocity);
                     data.levels[level].1 += 1;
@@ -113,10 +131,21 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
     let mut figures = Vec::new();
     let mut notes = Vec::new();
     let mut details = serde_json::Map::new();
+    let mut sweeps = Vec::new();
     for (&joint_index, data) in &joints {
         let joint = &arm.joints[joint_index];
         let fit = fit_joint(&logs, joint_index, arm, data)?;
         let (a, b) = (fit.coefficients[0], fit.coefficients[1]);
+        sweeps.push(crate::link_masses::Sweep {
+            joint: joint_index,
+            held: data
+                .held_sum
+                .iter()
+                .map(|sum| sum / data.angle.len() as f64)
+                .collect(),
+            coefficients: [a, b],
+            covariance: fit.covariance.fixed_view::<2, 2>(0, 0).into_owned(),
+        });
         let amplitude = a.hypot(b);
         let phase = b.atan2(a);
         // Delta method: ∂A/∂(a, b) = (a, b)/A.
@@ -188,6 +217,10 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
             }),
         );
     }
+    let masses = crate::link_masses::fit(request, arm, &sweeps);
+    estimates.extend(masses.estimates);
+    warnings.extend(masses.warnings);
+    notes.extend(masses.notes);
     warnings.extend(judge_all(
         &mut estimates,
         request.options.max_relative_error,
@@ -195,7 +228,7 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
     ));
     Ok(Findings {
         estimates,
-        details: json!({ "filter_cutoff_rad_s": CUTOFF, "joints": details }),
+        details: json!({ "filter_cutoff_rad_s": CUTOFF, "joints": details, "masses": masses.details }),
         warnings,
         figures,
         notes,
@@ -203,15 +236,13 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
     })
 }
 
-/// `(angle, joint torque, plateau velocity)` of every plateau sample of the joint that moves
-/// in `log`, and that joint's index.
-#[allow(clippy::type_complexity)]
+/// The plateau samples of the joint that moves in `log` ([`Samples`]).
 fn joint_samples(
     request: &Request<'_>,
     arm: &Manipulator,
     log: &Log,
     filter: &ZeroPhase,
-) -> Result<(usize, Vec<(f64, f64, f64)>), Diagnostic> {
+) -> Result<Samples, Diagnostic> {
     let span = |angle: &[f64]| {
         let low = angle.iter().copied().fold(f64::INFINITY, f64::min);
         let high = angle.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -272,14 +303,27 @@ fn joint_samples(
         ))
         .with_help("run the velocity sweep (`plantc simulate --scenario constant-velocity-sweep-jN` shows the profile)"));
     }
+    let positions: Vec<&[f64]> = arm
+        .joints
+        .iter()
+        .map(|joint| columns::channel(log, &format!("{}.position", joint.name)))
+        .collect();
     let mut samples = Vec::new();
+    let mut held_sum = vec![0.0; arm.joints.len()];
     for plateau in plateaus {
         let mut sorted = velocity[plateau.clone()].to_vec();
         sorted.sort_by(f64::total_cmp);
         let median = sorted[sorted.len() / 2];
+        for (sum, position) in held_sum.iter_mut().zip(&positions) {
+            *sum += position[plateau.clone()].iter().sum::<f64>();
+        }
         samples.extend(plateau.map(|k| (angle[k], gain * current[k], median)));
     }
-    Ok((moving, samples))
+    Ok(Samples {
+        joint: moving,
+        samples,
+        held_sum,
+    })
 }
 
 /// The regression of one joint (module docs); a located error when the data do not

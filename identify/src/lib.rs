@@ -36,6 +36,7 @@ pub mod estimate;
 pub mod excitation;
 pub mod figure;
 pub mod free_run;
+pub mod link_masses;
 pub mod log;
 pub mod mass_response;
 pub mod plateaus;

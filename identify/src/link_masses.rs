@@ -1,0 +1,283 @@
+//! The link masses that `constant-velocity` sweeps determine, from the gravity sinusoids of
+//! the swept joints.
+//!
+//! With the centres of mass held at the model's values, gravity torque is linear in the link
+//! masses: the sweep of joint `j` with the other joints held at `q_h` fits
+//! `a_j cos q_j + b_j sin q_j` ([`crate::constant_velocity`]), and
+//!
+//! ```text
+//! (a_j, b_j) = Σ_k m_k (α_jk, β_jk),   α_jk = g_j(q_h, q_j = 0),  β_jk = g_j(q_h, q_j = π/2)
+//! ```
+//!
+//! where `g_j` is the gravity torque of an arm whose only mass is 1 kg on link `k` (the
+//! runtime's Newton–Euler dynamics on the model's kinematics; the held positions are the
+//! means of the other joints' logged positions over the sweep's plateaus). Every swept joint
+//! gives two equations. They are whitened with the covariance of the sweep's `(a_j, b_j)` and
+//! solved by least squares for the masses that appear in them.
+//!
+//! Which masses are fitted:
+//! * a link whose unit-mass gravity torque stays below `|g|` × [`INVISIBLE_LEVER`] in every
+//!   swept configuration is *invisible* and held: a base link below every swept joint, a
+//!   link whose centre of mass lies on every swept axis, or a joint about the vertical;
+//! * when the whitened, column-scaled regressor's condition number reaches
+//!   [`RANK_CONDITION`], the masses with a large component in its weakest direction are held
+//!   (`W0804`) and the rest refitted — a shoulder sweep alone sees the upper arm and forearm
+//!   only through one combination of their masses; so are all masses left when there are
+//!   fewer equations than masses;
+//! * the masses held keep the model's values, and their gravity is subtracted first.
+//!
+//! Standard errors: the covariance `(X̃ᵀX̃)⁻¹` of the whitened regressor `X̃` propagates the
+//! sweeps' own gravity-fit errors, and is multiplied by the residual's `χ²/dof` when that
+//! exceeds 1 (the held centres of mass do not quite explain the sinusoids). Each mass is then
+//! judged like every estimate ([`crate::estimate`]): written when positive and its relative
+//! standard error is below `--max-relative-error`.
+//!
+//! Assumption: a mass change moves no centre of mass and leaves each link's rotational
+//! inertia about its centre of mass as the model wrote it. Gravity at rest says nothing about
+//! rotational inertia, and whether it should scale with the mass depends on where the change
+//! is (a heavier tube, or a concentrated payload at the centre of mass); the model's tensor is
+//! the better prior.
+
+use nalgebra::{DMatrix, DVector, Matrix2};
+use plantc_dsl::Diagnostic;
+use plantc_dsl::codes;
+use plantc_dsl::ir::Manipulator;
+use plantc_runtime::manipulator::Arm;
+use serde_json::{Value, json};
+
+use crate::estimate::{Admissible, Estimate};
+use crate::regression::{RANK_CONDITION, conditioning};
+use crate::{Located, Request};
+
+/// Lever below which a link's unit-mass gravity counts as none, m.
+pub const INVISIBLE_LEVER: f64 = 1e-6;
+
+/// One swept joint's gravity sinusoid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Index of the swept joint.
+    pub joint: usize,
+    /// Positions of every joint during the sweep (the swept joint's entry is not used), SI.
+    pub held: Vec<f64>,
+    /// `(a, b)` of `a cos q + b sin q`, N·m.
+    pub coefficients: [f64; 2],
+    /// Their covariance, (N·m)².
+    pub covariance: Matrix2<f64>,
+}
+
+/// The outcome of the mass fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassFit {
+    /// One estimate per fitted mass (not yet judged).
+    pub estimates: Vec<Estimate>,
+    /// `W0804` for masses held as not separable.
+    pub warnings: Vec<Located>,
+    /// `report.json`'s `details.masses`.
+    pub details: Value,
+    /// Lines for the terminal.
+    pub notes: Vec<String>,
+}
+
+/// The method every mass estimate names.
+const METHOD: &str = "constant-velocity gravity (least squares of every sweep's a cos q + b sin q in the link masses, centres of mass and rotational inertia held)";
+
+/// `(α, β)` rows of every sweep, one column per link: the gravity of 1 kg on that link.
+fn unit_mass_columns(arm: &Manipulator, sweeps: &[Sweep]) -> Vec<Vec<f64>> {
+    (0..arm.links.len())
+        .map(|link| {
+            let mut unit = arm.clone();
+            for (index, other) in unit.links.iter_mut().enumerate() {
+                other.mass = if index == link { 1.0 } else { 0.0 };
+            }
+            let dynamics = Arm::new(&unit);
+            sweeps
+                .iter()
+                .flat_map(|sweep| {
+                    [0.0, 0.5 * std::f64::consts::PI].map(|angle| {
+                        let mut q = sweep.held.clone();
+                        q[sweep.joint] = angle;
+                        dynamics.gravity_torque(&q)[sweep.joint]
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `L⁻¹` with `L Lᵀ` the covariance: rows multiplied by it have unit covariance. A singular
+/// covariance (noise-free data) falls back to its diagonal, floored.
+fn whitener(sweep: &Sweep) -> Matrix2<f64> {
+    let scale = sweep.coefficients[0].hypot(sweep.coefficients[1]).max(1.0);
+    let cholesky = sweep
+        .covariance
+        .cholesky()
+        .and_then(|factor| factor.l().try_inverse());
+    cholesky.unwrap_or_else(|| {
+        let floor = (1e-12 * scale).powi(2);
+        Matrix2::from_diagonal(&nalgebra::Vector2::new(
+            1.0 / sweep.covariance[(0, 0)].max(floor).sqrt(),
+            1.0 / sweep.covariance[(1, 1)].max(floor).sqrt(),
+        ))
+    })
+}
+
+/// Applies each sweep's whitener to its two entries of `values`.
+fn whiten(whiteners: &[Matrix2<f64>], values: &[f64]) -> Vec<f64> {
+    whiteners
+        .iter()
+        .enumerate()
+        .flat_map(|(sweep, w)| {
+            let pair = nalgebra::Vector2::new(values[2 * sweep], values[2 * sweep + 1]);
+            let white = w * pair;
+            [white[0], white[1]]
+        })
+        .collect()
+}
+
+/// Fits the masses (module docs).
+pub fn fit(request: &Request<'_>, arm: &Manipulator, sweeps: &[Sweep]) -> MassFit {
+    let links = &arm.links;
+    let path = |link: usize| format!("link.{}.mass", links[link].name);
+    let gravity = arm.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+    let columns = unit_mass_columns(arm, sweeps);
+    let whiteners: Vec<Matrix2<f64>> = sweeps.iter().map(whitener).collect();
+    let mut held: Vec<(usize, String)> = Vec::new();
+    let mut warnings = Vec::new();
+    let mut active: Vec<usize> = Vec::new();
+    for (link, column) in columns.iter().enumerate() {
+        let largest = column.iter().fold(0.0_f64, |top, v| top.max(v.abs()));
+        if largest <= gravity * INVISIBLE_LEVER || !largest.is_finite() {
+            held.push((
+                link,
+                "invisible: its gravity torque is zero at every swept joint (below every swept joint, its centre of mass on every swept axis, or the swept axes vertical)".into(),
+            ));
+        } else {
+            active.push(link);
+        }
+    }
+    let white: Vec<Vec<f64>> = columns.iter().map(|c| whiten(&whiteners, c)).collect();
+    let rows = 2 * sweeps.len();
+    let mut condition_number = f64::NAN;
+    loop {
+        if active.is_empty() {
+            break;
+        }
+        let reason = if rows < active.len() {
+            Some((
+                active.clone(),
+                format!(
+                    "{rows} equations (two per swept joint) cannot determine {} masses",
+                    active.len()
+                ),
+            ))
+        } else {
+            let chosen: Vec<Vec<f64>> = active.iter().map(|&k| white[k].clone()).collect();
+            let conditioning = conditioning(&chosen);
+            condition_number = conditioning.condition_number;
+            let separable = condition_number.is_finite() && condition_number < RANK_CONDITION;
+            (!separable).then(|| {
+                let mut affected: Vec<usize> =
+                    conditioning.affected().iter().map(|&i| active[i]).collect();
+                if affected.is_empty() {
+                    affected.clone_from(&active);
+                }
+                let names: Vec<String> = affected.iter().map(|&k| path(k)).collect();
+                (
+                    affected,
+                    format!(
+                        "the sweeps' gravity sees {} only in a combination (condition number {:.3e})",
+                        names.join(", "),
+                        condition_number
+                    ),
+                )
+            })
+        };
+        let Some((affected, why)) = reason else { break };
+        for &link in &affected {
+            warnings.push(not_separated(request, &path(link), &why));
+            held.push((link, format!("not separated: {why}")));
+        }
+        active.retain(|link| !affected.contains(link));
+    }
+    // The target: the measured coefficients less the held masses' gravity, whitened.
+    let measured: Vec<f64> = sweeps.iter().flat_map(|s| s.coefficients).collect();
+    let target: Vec<f64> = (0..rows)
+        .map(|row| {
+            measured[row]
+                - held
+                    .iter()
+                    .map(|&(link, _)| links[link].mass * columns[link][row])
+                    .sum::<f64>()
+        })
+        .collect();
+    let target = DVector::from_vec(whiten(&whiteners, &target));
+    let mut estimates = Vec::new();
+    let mut fit_details = Value::Null;
+    if !active.is_empty() {
+        let design = DMatrix::from_fn(rows, active.len(), |row, i| white[active[i]][row]);
+        let information = design.transpose() * &design;
+        if let Some(inverse) = information.try_inverse() {
+            let masses = &inverse * design.transpose() * &target;
+            let residual = &target - &design * &masses;
+            let freedom = rows - active.len();
+            let chi2 = residual.norm_squared();
+            let inflation = if freedom > 0 {
+                (chi2 / freedom as f64).max(1.0)
+            } else {
+                1.0
+            };
+            for (i, &link) in active.iter().enumerate() {
+                estimates.push(Estimate::new(
+                    vec![path(link)],
+                    links[link].mass,
+                    masses[i],
+                    (inverse[(i, i)] * inflation).max(0.0).sqrt(),
+                    "kg",
+                    METHOD,
+                    Admissible::Positive,
+                ));
+            }
+            fit_details = json!({
+                "condition_number": condition_number,
+                "equations": rows,
+                "chi2_per_dof": if freedom > 0 { json!(chi2 / freedom as f64) } else { Value::Null },
+                "standard_error_inflation": inflation.sqrt(),
+            });
+        }
+    }
+    let notes = held
+        .iter()
+        .map(|(link, why)| format!("{} kept at the model's value: {why}", path(*link)))
+        .collect();
+    let details = json!({
+        "fit": fit_details,
+        "held": held.iter().map(|(link, why)| json!({ "path": path(*link), "reason": why })).collect::<Vec<_>>(),
+        "sweeps": sweeps.iter().map(|sweep| {
+            let held: serde_json::Map<String, Value> = arm.joints.iter().zip(&sweep.held).enumerate()
+                .filter(|(index, _)| *index != sweep.joint)
+                .map(|(_, (joint, &position))| (joint.name.clone(), json!(position)))
+                .collect();
+            json!({ "joint": arm.joints[sweep.joint].name, "held_positions": held })
+        }).collect::<Vec<_>>(),
+        "assumption": "centres of mass and rotational inertia about them as the model writes them",
+    });
+    MassFit {
+        estimates,
+        warnings,
+        details,
+        notes,
+    }
+}
+
+/// The warning for a mass the sweeps cannot separate.
+fn not_separated(request: &Request<'_>, path: &str, why: &str) -> Located {
+    Located::model(
+        Diagnostic::warning(
+            codes::MASSES_NOT_SEPARATED,
+            format!("`{path}` is not identified: {why}"),
+            request.source_map.locate(path),
+        )
+        .with_label("the model's value is kept")
+        .with_help("sweep another joint whose gravity weighs these links differently (the outermost joint first), or hold the other joints elsewhere"),
+    )
+}
