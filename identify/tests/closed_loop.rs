@@ -165,8 +165,33 @@ fn force_tracking_rms(model: &Loaded, truth: &Loaded, scenario: &str) -> f64 {
     simulate(&model.model, &truth.model, scenario).summary["force_tracking_rms_error_n"]
 }
 
-/// The nominal arm with the truth's friction tables and the nominal forearm: the part of the
-/// truth that `constant-velocity` writes into `identified.plant`.
+/// The force `force-step` commands, N.
+const FORCE_STEP_COMMAND: f64 = 10.0;
+
+/// Asserts that a force-control run of `scenario` tracks like the truth's: within 10 % of its
+/// RMS error; for `force-step`, within 0.1 % of the commanded force of it instead. With the
+/// true numbers the step's error is the sensors' noise floor alone (3.8 mN on 10 N), where a
+/// fraction of a gram of the identified masses' error (under 1 mN*m at the elbow) is a
+/// large relative change; 0.1 % of the command is still far below the nominal's 35 mN to
+/// 1.9 N.
+fn assert_like_truth(scenario: &str, with_identified: f64, with_truth: f64) {
+    if scenario == "force-step" {
+        assert!(
+            (with_identified - with_truth).abs() < 1e-3 * FORCE_STEP_COMMAND,
+            "force-step identified {with_identified:.4e} N, truth {with_truth:.4e} N"
+        );
+    } else {
+        let change = with_identified / with_truth - 1.0;
+        assert!(
+            change.abs() < 0.10,
+            "{scenario}: identified {:+.2} % of the truth's {with_truth:.4e} N",
+            100.0 * change
+        );
+    }
+}
+
+/// The nominal arm with the truth's friction tables and the nominal forearm: a truth that
+/// only the friction tables of `identified.plant` correct.
 fn friction_only_truth(nominal: &Loaded, truth: &Loaded) -> Loaded {
     let mass_path = "link.forearm.mass";
     let span = |loaded: &Loaded| loaded.source_map.get(mass_path).expect(mass_path).range();
@@ -186,8 +211,10 @@ fn friction_only_truth(nominal: &Loaded, truth: &Loaded) -> Loaded {
 fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() {
     // Measured (truth: the nominal arm with the tables of
     // models/truth/three-dof-direct-drive.plant, friction ×1.3; seed 0), force tracking RMS:
-    //   force-step  truth 3.787 mN, identified 3.838 mN (+1.3 %), nominal 35.39 mN (9.3 ×);
-    //   force-sine  truth 0.8520 N, identified 0.8592 N (+0.8 %), nominal 1.1608 N (1.36 ×).
+    //   force-step  truth 3.787 mN, identified 4.285 mN (+0.50 mN), nominal 35.39 mN (9.3 ×);
+    //   force-sine  truth 0.8520 N, identified 0.8590 N (+0.8 %), nominal 1.1608 N (1.36 ×).
+    // identified.plant also carries the masses the sweeps determine (here the nominal ones to
+    // within 0.4 g); the step's +0.50 mN is their residual error at its noise floor.
     // The step holds the force while the tool slides 20 mm along x in 0.6 s: slow joint
     // motion, where the tables' Stribeck hump is largest. The sine's error is mostly the
     // loop's own lag at 1 Hz, which no model changes, so the nominal's excess is smaller.
@@ -196,17 +223,12 @@ fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() 
     let identified = Loaded::from_source(identified_arm(&nominal, &truth).identified_plant);
     check_regenerates(&identified, &nominal);
     // Measurably worse: 4 × and 1.2 ×, well inside the measured 9.3 × and 1.36 × and far
-    // outside the identified model's ±10 %.
+    // outside the identified model's ±10 % (the step: ±10 mN, [`assert_like_truth`]).
     for (scenario, worse) in [("force-step", 4.0), ("force-sine", 1.2)] {
         let with_truth = force_tracking_rms(&truth, &truth, scenario);
         let with_identified = force_tracking_rms(&identified, &truth, scenario);
         let with_nominal = force_tracking_rms(&nominal, &truth, scenario);
-        let identified_change = with_identified / with_truth - 1.0;
-        assert!(
-            identified_change.abs() < 0.10,
-            "{scenario}: identified {:+.2} % of the truth's {with_truth:.4e} N",
-            100.0 * identified_change
-        );
+        assert_like_truth(scenario, with_identified, with_truth);
         let nominal_ratio = with_nominal / with_truth;
         assert!(
             nominal_ratio > worse,
@@ -216,101 +238,40 @@ fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() 
 }
 
 #[test]
-fn arm_force_control_needs_the_forearm_mass_the_sweeps_report() {
+fn arm_force_control_built_from_the_identified_model_tracks_like_the_truth() {
     // Measured (truth models/truth/three-dof-direct-drive.plant: forearm mass ×1.1 and friction
     // ×1.3; seed 0), force tracking RMS:
     //                         force-sine         force-step
     //   truth                 0.8743 N           3.817 mN
-    //   identified.plant      2.1522 N (2.46 ×)  1.9002 N
-    //   ... + forearm mass    0.8796 N (+0.6 %)  4.464 mN (+0.65 mN)
+    //   identified.plant      0.8795 N (+0.6 %)  4.598 mN (+0.78 mN)
     //   nominal               2.3023 N (2.63 ×)  1.9151 N
-    // constant-velocity writes the friction tables and only reports the gravity amplitudes
-    // (they mix the masses and centres of mass of every link beyond the joint); the 0.25 kg
-    // the forearm gained is 0.52 N*m of gravity at the elbow and up to 1.5 N*m at the
-    // shoulder, which the torque estimator reads as contact force. The elbow's amplitude gives
-    // the forearm's mass (2.7504 kg, +0.014 %), and with it the loop closes. The step holds a
-    // constant force, so with the true numbers its error is the sensors' noise floor alone
-    // (3.8 mN on 10 N); there the 0.4 g left of the mass's error (0.8 mN*m at the elbow)
-    // shows as +17 %, and the step is judged against the commanded force instead.
+    // constant-velocity writes the friction tables and the masses the sweeps' gravity
+    // determines (the forearm 2.75027 kg, +0.010 %; the upper arm 6.00037 kg, +0.006 %). Without
+    // the forearm's mass the 0.25 kg it gained is 0.52 N*m of gravity at the elbow and up to
+    // 1.5 N*m at the shoulder, which the torque estimator reads as contact force: that is the
+    // nominal model's error here. The step holds a constant force, so with the true numbers
+    // its error is the sensors' noise floor alone (3.8 mN on 10 N); there the 0.3 g left of the
+    // masses' error shows as +20 %, and the step is judged against the commanded force
+    // instead ([`assert_like_truth`]).
     let nominal = load("models/three-dof-direct-drive.plant");
     let truth = load("models/truth/three-dof-direct-drive.plant");
-    let identification = identified_arm(&nominal, &truth);
-    let identified = Loaded::from_source(identification.identified_plant.clone());
-    let with_mass = with_outermost_mass_from_gravity(&identified, &identification);
+    let identified = Loaded::from_source(identified_arm(&nominal, &truth).identified_plant);
+    check_regenerates(&identified, &nominal);
     let runs = |scenario: &str| {
-        [&truth, &identified, &with_mass, &nominal]
-            .map(|model| force_tracking_rms(model, &truth, scenario))
+        [&truth, &identified, &nominal].map(|model| force_tracking_rms(model, &truth, scenario))
     };
-    let [with_truth, with_identified, with_forearm_mass, with_nominal] = runs("force-sine");
-    let change = with_forearm_mass / with_truth - 1.0;
+    let [with_truth, with_identified, with_nominal] = runs("force-sine");
+    assert_like_truth("force-sine", with_identified, with_truth);
+    // Measurably worse: 2.63 × measured; 1.5 × keeps a wide margin and is far outside ±10 %.
+    let ratio = with_nominal / with_truth;
     assert!(
-        change.abs() < 0.10,
-        "force-sine with the forearm mass {:+.2} % of the truth's {with_truth:.4} N",
-        100.0 * change
+        ratio > 1.5,
+        "force-sine nominal: only {ratio:.2} × the truth's"
     );
-    // Measurably worse: 2.63 × and 2.46 × measured; 1.5 × keeps a wide margin and is far
-    // outside ±10 %. The second documents what identified.plant alone lacks: should
-    // constant-velocity learn to write the masses, it fails and the mass step above goes.
-    for (what, rms) in [
-        ("nominal", with_nominal),
-        ("identified.plant alone", with_identified),
-    ] {
-        let ratio = rms / with_truth;
-        assert!(
-            ratio > 1.5,
-            "force-sine {what}: only {ratio:.2} × the truth's"
-        );
-    }
-    let [step_truth, step_identified, step_forearm_mass, step_nominal] = runs("force-step");
-    // Within 0.1 % of the commanded 10 N of the truth's noise floor; 0.065 % measured.
-    let commanded = 10.0;
+    let [step_truth, step_identified, step_nominal] = runs("force-step");
+    assert_like_truth("force-step", step_identified, step_truth);
     assert!(
-        (step_forearm_mass - step_truth).abs() < 1e-3 * commanded,
-        "force-step with the forearm mass {step_forearm_mass:.4e} N, truth {step_truth:.4e} N"
+        step_nominal > 0.05 * FORCE_STEP_COMMAND,
+        "force-step nominal: {step_nominal:.4e} N, truth {step_truth:.4e} N"
     );
-    for (what, rms) in [
-        ("nominal", step_nominal),
-        ("identified.plant alone", step_identified),
-    ] {
-        assert!(
-            rms > 0.05 * commanded,
-            "force-step {what}: {rms:.4e} N, truth {step_truth:.4e} N"
-        );
-    }
-}
-
-/// `identified` with the outermost link's mass set from the gravity amplitude its joint's
-/// sweep reports, `m = A / (g r)`, `r` the distance of the link's centre of mass from the
-/// joint axis (the model's, held): the step a user takes by hand from `report.json`.
-fn with_outermost_mass_from_gravity(
-    identified: &Loaded,
-    identification: &Identification,
-) -> Loaded {
-    let Plant::Manipulator(arm) = &identified.model.plant else {
-        panic!("an arm");
-    };
-    let (joint, link) = (
-        arm.joints.last().expect("joints"),
-        arm.links.last().expect("links"),
-    );
-    let amplitude =
-        identification.findings.details["joints"][joint.name.as_str()]["gravity_amplitude_nm"]
-            .as_f64()
-            .expect("the outermost joint's gravity amplitude");
-    let along = |a: &[f64; 3], b: &[f64; 3]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let com = link.center_of_mass;
-    let axial = along(&com, &joint.axis) / along(&joint.axis, &joint.axis);
-    let radial: Vec<f64> = com
-        .iter()
-        .zip(&joint.axis)
-        .map(|(c, a)| c - axial * a)
-        .collect();
-    let lever = radial.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let gravity = along(&arm.gravity, &arm.gravity).sqrt();
-    let mass = amplitude / (gravity * lever);
-    let path = format!("link.{}.mass", link.name);
-    let span = identified.source_map.get(&path).expect("the mass's place");
-    let mut source = identified.source.clone();
-    source.replace_range(span.range(), &format!("{mass} kg"));
-    Loaded::from_source(source)
 }
