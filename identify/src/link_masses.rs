@@ -134,138 +134,197 @@ fn whiten(whiteners: &[Matrix2<f64>], values: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Fits the masses (module docs).
-pub fn fit(request: &Request<'_>, arm: &Manipulator, sweeps: &[Sweep]) -> MassFit {
-    let links = &arm.links;
-    let path = |link: usize| format!("link.{}.mass", links[link].name);
+/// The regression's columns, one per link: raw (N·m/kg) and whitened.
+struct Columns {
+    raw: Vec<Vec<f64>>,
+    white: Vec<Vec<f64>>,
+    whiteners: Vec<Matrix2<f64>>,
+}
+
+/// Which masses are fitted and which held, with why (module docs).
+struct Selection {
+    active: Vec<usize>,
+    held: Vec<(usize, String)>,
+    warnings: Vec<Located>,
+    /// Of the active masses' whitened regressor (NaN when none is active).
+    condition_number: f64,
+}
+
+/// `link.<name>.mass`.
+fn mass_path(arm: &Manipulator, link: usize) -> String {
+    format!("link.{}.mass", arm.links[link].name)
+}
+
+/// The masses to fit and those held, with why (module docs).
+fn select(request: &Request<'_>, arm: &Manipulator, columns: &Columns) -> Selection {
     let gravity = arm.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
-    let columns = unit_mass_columns(arm, sweeps);
-    let whiteners: Vec<Matrix2<f64>> = sweeps.iter().map(whitener).collect();
-    let mut held: Vec<(usize, String)> = Vec::new();
-    let mut warnings = Vec::new();
-    let mut active: Vec<usize> = Vec::new();
-    for (link, column) in columns.iter().enumerate() {
+    let mut selection = Selection {
+        active: Vec::new(),
+        held: Vec::new(),
+        warnings: Vec::new(),
+        condition_number: f64::NAN,
+    };
+    for (link, column) in columns.raw.iter().enumerate() {
         let largest = column.iter().fold(0.0_f64, |top, v| top.max(v.abs()));
-        if largest <= gravity * INVISIBLE_LEVER || !largest.is_finite() {
-            held.push((
-                link,
-                "invisible: its gravity torque is zero at every swept joint (below every swept joint, its centre of mass on every swept axis, or the swept axes vertical)".into(),
-            ));
+        if largest.is_finite() && largest > gravity * INVISIBLE_LEVER {
+            selection.active.push(link);
         } else {
-            active.push(link);
+            selection.held.push((link, INVISIBLE.into()));
         }
     }
-    let white: Vec<Vec<f64>> = columns.iter().map(|c| whiten(&whiteners, c)).collect();
-    let rows = 2 * sweeps.len();
-    let mut condition_number = f64::NAN;
-    loop {
-        if active.is_empty() {
-            break;
-        }
-        let reason = if rows < active.len() {
-            Some((
+    let rows = 2 * columns.whiteners.len();
+    while !selection.active.is_empty() {
+        let active = &selection.active;
+        let (affected, why) = if rows < active.len() {
+            (
                 active.clone(),
                 format!(
                     "{rows} equations (two per swept joint) cannot determine {} masses",
                     active.len()
                 ),
-            ))
+            )
         } else {
-            let chosen: Vec<Vec<f64>> = active.iter().map(|&k| white[k].clone()).collect();
+            let chosen: Vec<Vec<f64>> = active.iter().map(|&k| columns.white[k].clone()).collect();
             let conditioning = conditioning(&chosen);
-            condition_number = conditioning.condition_number;
-            let separable = condition_number.is_finite() && condition_number < RANK_CONDITION;
-            (!separable).then(|| {
-                let mut affected: Vec<usize> =
-                    conditioning.affected().iter().map(|&i| active[i]).collect();
-                if affected.is_empty() {
-                    affected.clone_from(&active);
-                }
-                let names: Vec<String> = affected.iter().map(|&k| path(k)).collect();
-                (
-                    affected,
-                    format!(
-                        "the sweeps' gravity sees {} only in a combination (condition number {:.3e})",
-                        names.join(", "),
-                        condition_number
-                    ),
-                )
-            })
+            selection.condition_number = conditioning.condition_number;
+            if conditioning.condition_number < RANK_CONDITION {
+                break;
+            }
+            let mut affected: Vec<usize> =
+                conditioning.affected().iter().map(|&i| active[i]).collect();
+            if affected.is_empty() {
+                affected.clone_from(active);
+            }
+            let names: Vec<String> = affected.iter().map(|&k| mass_path(arm, k)).collect();
+            let why = format!(
+                "the sweeps' gravity sees {} only in a combination (condition number {:.3e})",
+                names.join(", "),
+                conditioning.condition_number
+            );
+            (affected, why)
         };
-        let Some((affected, why)) = reason else { break };
         for &link in &affected {
-            warnings.push(not_separated(request, &path(link), &why));
-            held.push((link, format!("not separated: {why}")));
+            let path = mass_path(arm, link);
+            selection.warnings.push(not_separated(request, &path, &why));
+            selection.held.push((link, format!("not separated: {why}")));
         }
-        active.retain(|link| !affected.contains(link));
+        selection.active.retain(|link| !affected.contains(link));
     }
-    // The target: the measured coefficients less the held masses' gravity, whitened.
+    if selection.active.is_empty() {
+        selection.condition_number = f64::NAN;
+    }
+    selection
+}
+
+/// Why an invisible mass is held.
+const INVISIBLE: &str = "invisible: its gravity torque is zero at every swept joint (below every swept joint, its centre of mass on every swept axis, or the swept axes vertical)";
+
+/// Least squares for the active masses, the held ones' gravity subtracted first: the
+/// estimates and `details.masses.fit`.
+fn solve(
+    arm: &Manipulator,
+    sweeps: &[Sweep],
+    columns: &Columns,
+    selection: &Selection,
+) -> (Vec<Estimate>, Value) {
+    let active = &selection.active;
+    let rows = 2 * sweeps.len();
     let measured: Vec<f64> = sweeps.iter().flat_map(|s| s.coefficients).collect();
     let target: Vec<f64> = (0..rows)
         .map(|row| {
-            measured[row]
-                - held
-                    .iter()
-                    .map(|&(link, _)| links[link].mass * columns[link][row])
-                    .sum::<f64>()
+            let held: f64 = selection
+                .held
+                .iter()
+                .map(|&(link, _)| arm.links[link].mass * columns.raw[link][row])
+                .sum();
+            measured[row] - held
         })
         .collect();
-    let target = DVector::from_vec(whiten(&whiteners, &target));
-    let mut estimates = Vec::new();
-    let mut fit_details = Value::Null;
-    if !active.is_empty() {
-        let design = DMatrix::from_fn(rows, active.len(), |row, i| white[active[i]][row]);
-        let information = design.transpose() * &design;
-        if let Some(inverse) = information.try_inverse() {
-            let masses = &inverse * design.transpose() * &target;
-            let residual = &target - &design * &masses;
-            let freedom = rows - active.len();
-            let chi2 = residual.norm_squared();
-            let inflation = if freedom > 0 {
-                (chi2 / freedom as f64).max(1.0)
-            } else {
-                1.0
-            };
-            for (i, &link) in active.iter().enumerate() {
-                estimates.push(Estimate::new(
-                    vec![path(link)],
-                    links[link].mass,
-                    masses[i],
-                    (inverse[(i, i)] * inflation).max(0.0).sqrt(),
-                    "kg",
-                    METHOD,
-                    Admissible::Positive,
-                ));
-            }
-            fit_details = json!({
-                "condition_number": condition_number,
-                "equations": rows,
-                "chi2_per_dof": if freedom > 0 { json!(chi2 / freedom as f64) } else { Value::Null },
-                "standard_error_inflation": inflation.sqrt(),
-            });
-        }
-    }
-    let notes = held
+    let target = DVector::from_vec(whiten(&columns.whiteners, &target));
+    let design = DMatrix::from_fn(rows, active.len(), |row, i| columns.white[active[i]][row]);
+    let Some(inverse) = (design.transpose() * &design).try_inverse() else {
+        return (Vec::new(), Value::Null);
+    };
+    let masses = &inverse * design.transpose() * &target;
+    let chi2 = (&target - &design * &masses).norm_squared();
+    let freedom = rows - active.len();
+    let chi2_per_dof = (freedom > 0).then(|| chi2 / freedom as f64);
+    let inflation = chi2_per_dof.unwrap_or(1.0).max(1.0);
+    let estimates = active
         .iter()
-        .map(|(link, why)| format!("{} kept at the model's value: {why}", path(*link)))
+        .enumerate()
+        .map(|(i, &link)| {
+            Estimate::new(
+                vec![mass_path(arm, link)],
+                arm.links[link].mass,
+                masses[i],
+                (inverse[(i, i)] * inflation).max(0.0).sqrt(),
+                "kg",
+                METHOD,
+                Admissible::Positive,
+            )
+        })
         .collect();
     let details = json!({
-        "fit": fit_details,
-        "held": held.iter().map(|(link, why)| json!({ "path": path(*link), "reason": why })).collect::<Vec<_>>(),
-        "sweeps": sweeps.iter().map(|sweep| {
-            let held: serde_json::Map<String, Value> = arm.joints.iter().zip(&sweep.held).enumerate()
+        "condition_number": selection.condition_number,
+        "equations": rows,
+        "chi2_per_dof": chi2_per_dof,
+        "standard_error_inflation": inflation.sqrt(),
+    });
+    (estimates, details)
+}
+
+/// Fits the masses (module docs).
+pub fn fit(request: &Request<'_>, arm: &Manipulator, sweeps: &[Sweep]) -> MassFit {
+    let raw = unit_mass_columns(arm, sweeps);
+    let whiteners: Vec<Matrix2<f64>> = sweeps.iter().map(whitener).collect();
+    let white = raw.iter().map(|c| whiten(&whiteners, c)).collect();
+    let columns = Columns {
+        raw,
+        white,
+        whiteners,
+    };
+    let selection = select(request, arm, &columns);
+    let (estimates, fit_details) = if selection.active.is_empty() {
+        (Vec::new(), Value::Null)
+    } else {
+        solve(arm, sweeps, &columns, &selection)
+    };
+    let held: Vec<Value> = selection
+        .held
+        .iter()
+        .map(|(link, why)| json!({ "path": mass_path(arm, *link), "reason": why }))
+        .collect();
+    let swept: Vec<Value> = sweeps
+        .iter()
+        .map(|sweep| {
+            let others: serde_json::Map<String, Value> = arm
+                .joints
+                .iter()
+                .zip(&sweep.held)
+                .enumerate()
                 .filter(|(index, _)| *index != sweep.joint)
                 .map(|(_, (joint, &position))| (joint.name.clone(), json!(position)))
                 .collect();
-            json!({ "joint": arm.joints[sweep.joint].name, "held_positions": held })
-        }).collect::<Vec<_>>(),
-        "assumption": "centres of mass and rotational inertia about them as the model writes them",
-    });
+            json!({ "joint": arm.joints[sweep.joint].name, "held_positions": others })
+        })
+        .collect();
     MassFit {
         estimates,
-        warnings,
-        details,
-        notes,
+        warnings: selection.warnings,
+        notes: selection
+            .held
+            .iter()
+            .map(|(link, why)| {
+                format!("{} kept at the model's value: {why}", mass_path(arm, *link))
+            })
+            .collect(),
+        details: json!({
+            "fit": fit_details,
+            "held": held,
+            "sweeps": swept,
+            "assumption": "centres of mass, and rotational inertia about them, as the model writes them",
+        }),
     }
 }
 
