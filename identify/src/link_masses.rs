@@ -340,3 +340,107 @@ fn not_separated(request: &Request<'_>, path: &str, why: &str) -> Located {
         .with_help("sweep another joint whose gravity weighs these links differently (the outermost joint first), or hold the other joints elsewhere"),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Experiment, Options};
+    use plantc_dsl::ir::Plant;
+
+    /// The three-joint arm, and the sweeps of `joints` with the others at 0 whose `(a, b)`
+    /// are the exact gravity of the arm with the forearm 10 % heavier, standard error 1 mN*m.
+    fn arm_and_sweeps(joints: &[usize]) -> (plantc_dsl::Compiled, Vec<Sweep>) {
+        let source = include_str!("../../models/three-dof-direct-drive.plant");
+        let compiled = plantc_dsl::compile(source);
+        let Some(Plant::Manipulator(arm)) = compiled.model.as_ref().map(|m| &m.plant) else {
+            panic!("an arm");
+        };
+        let mut truth = arm.clone();
+        truth.links[2].mass *= 1.1;
+        let dynamics = Arm::new(&truth);
+        let sweeps = joints
+            .iter()
+            .map(|&joint| {
+                let at = |angle: f64| {
+                    let mut q = vec![0.0; 3];
+                    q[joint] = angle;
+                    dynamics.gravity_torque(&q)[joint]
+                };
+                Sweep {
+                    joint,
+                    held: vec![0.0; 3],
+                    coefficients: [at(0.0), at(0.5 * std::f64::consts::PI)],
+                    covariance: Matrix2::identity() * 1e-6,
+                }
+            })
+            .collect();
+        (compiled, sweeps)
+    }
+
+    fn fit_of(joints: &[usize]) -> MassFit {
+        let (compiled, sweeps) = arm_and_sweeps(joints);
+        let model = compiled.model.as_ref().expect("compiles");
+        let Plant::Manipulator(arm) = &model.plant else {
+            panic!("an arm");
+        };
+        let request = Request {
+            model,
+            source_map: &compiled.source_map,
+            source: "",
+            experiment: Experiment::ConstantVelocity,
+            logs: &[],
+            options: &Options::default(),
+            progress: None,
+        };
+        fit(&request, arm, &sweeps)
+    }
+
+    #[test]
+    fn exact_sinusoids_give_the_masses_and_hold_the_invisible_one() {
+        let fit = fit_of(&[0, 1, 2]);
+        let found: Vec<(&str, f64)> = fit
+            .estimates
+            .iter()
+            .map(|estimate| (estimate.path(), estimate.value))
+            .collect();
+        assert_eq!(found.len(), 2, "{found:?}");
+        assert_eq!(found[0].0, "link.upper_arm.mass");
+        assert!((found[0].1 - 6.0).abs() < 1e-9, "{found:?}");
+        assert_eq!(found[1].0, "link.forearm.mass");
+        assert!((found[1].1 - 2.75).abs() < 1e-9, "{found:?}");
+        assert!(fit.warnings.is_empty());
+        assert_eq!(fit.details["held"][0]["path"], "link.turret.mass");
+        // Consistent data: the standard errors are the fits' own, propagated (not inflated).
+        assert_eq!(fit.details["fit"]["standard_error_inflation"], 1.0);
+        // The elbow sees the forearm alone (lever l_c3 = 0.21 m), the shoulder both (l_c2 =
+        // 0.3 m, l_2 + l_c3 = 0.61 m): σ/(g l_c3) and σ √(1 + (0.61/0.21)²)/(g l_c2).
+        let (sigma, g) = (1e-3, 9.81);
+        let forearm = sigma / (g * 0.21);
+        let upper_arm = sigma * (1.0 + (0.61_f64 / 0.21).powi(2)).sqrt() / (g * 0.3);
+        for (estimate, expected) in fit.estimates.iter().zip([upper_arm, forearm]) {
+            assert!(
+                (estimate.standard_error / expected - 1.0).abs() < 1e-6,
+                "{}: {} kg, expected {expected} kg",
+                estimate.path(),
+                estimate.standard_error
+            );
+        }
+    }
+
+    #[test]
+    fn one_shoulder_sweep_holds_the_two_masses_it_sees_as_one() {
+        let fit = fit_of(&[1]);
+        assert!(fit.estimates.is_empty());
+        let codes: Vec<&str> = fit.warnings.iter().map(|w| w.diagnostic.code).collect();
+        assert_eq!(codes, [codes::MASSES_NOT_SEPARATED; 2]);
+        assert_eq!(fit.details["held"].as_array().map(Vec::len), Some(3));
+    }
+
+    #[test]
+    fn the_elbow_alone_gives_the_forearm() {
+        let fit = fit_of(&[2]);
+        assert_eq!(fit.estimates.len(), 1);
+        assert_eq!(fit.estimates[0].path(), "link.forearm.mass");
+        assert!((fit.estimates[0].value - 2.75).abs() < 1e-9);
+    }
+}
