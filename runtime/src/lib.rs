@@ -4,6 +4,7 @@
 //! different routes is what makes the generated code trustworthy.
 
 pub mod chain;
+pub mod divergence;
 pub mod friction;
 pub mod integrate;
 pub mod manipulator;

@@ -184,6 +184,71 @@ impl ChainPlant {
         frequencies
     }
 
+    /// The fastest rate of the plant's dynamics, rad/s: the highest natural frequency, the
+    /// largest damping rate `C_jj / J_j`, and the rotor friction's slope over its inertia
+    /// (`(D + F_c / v_s) / J_m`, the Coulomb ramp is a stiff term of the ODE).
+    pub fn fastest_rate(&self) -> f64 {
+        let modes = self.natural_frequencies().last().copied().unwrap_or(0.0);
+        let damping = (0..self.node_count())
+            .map(|node| self.damping[(node, node)] / self.inertias[node])
+            .fold(0.0, f64::max);
+        let friction = &self.friction;
+        let ramp = if friction.coulomb_smoothing_velocity > 0.0 {
+            friction.coulomb.abs() / friction.coulomb_smoothing_velocity
+        } else {
+            0.0
+        };
+        let friction = (friction.viscous.abs() + ramp) / self.inertias[0];
+        modes.max(damping).max(friction)
+    }
+
+    /// The most the plant's motion can reach within `duration` from rest, when no node takes
+    /// more than `external_peaks[node]` N·m of external torque (see [`MotionBounds`]).
+    pub fn motion_bounds(&self, duration: f64, external_peaks: &[f64]) -> MotionBounds {
+        let nodes = self.node_count();
+        let table_peak = self.friction.table.as_ref().map_or(0.0, |table| {
+            table.torque.iter().fold(0.0, |peak: f64, t| peak.max(t.abs()))
+        });
+        let motor_torque = self.torque_constant.abs() * self.current_limit;
+        // d√E/dt ≤ Σ_j τ_j / √(2 J_j), with τ_j the largest torque that can feed node j.
+        let feed = |node: usize| {
+            let external = external_peaks.get(node).copied().unwrap_or(0.0);
+            if node == 0 {
+                motor_torque + table_peak + external
+            } else {
+                external
+            }
+        };
+        let energy_root_rate: f64 = (0..nodes)
+            .map(|node| feed(node) / (2.0 * self.inertias[node]).sqrt())
+            .sum();
+        let energy_root = energy_root_rate * duration;
+        let velocity: Vec<f64> = (0..nodes)
+            .map(|node| (2.0 / self.inertias[node]).sqrt() * energy_root)
+            .collect();
+        let angle = velocity.iter().map(|v| 0.5 * v * duration).collect();
+        let coupling_torque: Vec<f64> = (0..nodes - 1)
+            .map(|coupling| {
+                let stiffness = -self.stiffness[(coupling, coupling + 1)];
+                let damping = -self.damping[(coupling, coupling + 1)];
+                (2.0 * stiffness.abs()).sqrt() * energy_root
+                    + damping.abs() * (velocity[coupling] + velocity[coupling + 1])
+            })
+            .collect();
+        let disturbance = coupling_torque.first().copied().unwrap_or(0.0)
+            + self.friction.viscous.abs() * velocity[0]
+            + self.friction.coulomb.abs()
+            + table_peak
+            + external_peaks.first().copied().unwrap_or(0.0);
+        MotionBounds {
+            angle,
+            velocity,
+            coupling_torque,
+            disturbance,
+            motor_torque,
+        }
+    }
+
     /// The ODE for one period with the (already saturated) current `current` held.
     pub fn dynamics(&self, current: f64) -> ChainDynamics<'_> {
         ChainDynamics {
@@ -223,6 +288,30 @@ impl ChainPlant {
             *acceleration /= inertia;
         }
     }
+}
+
+/// Bounds on the motion of a chain started at rest, from its energy.
+///
+/// With `E = ½ θ̇ᵀ M θ̇ + ½ θᵀ K θ`, damping and the viscous and Coulomb friction only remove
+/// energy, so `dE/dt ≤ Σ_j τ_j |θ̇_j| ≤ Σ_j τ_j √(2E / J_j)`, where `τ_j` bounds the torque fed
+/// into node `j`: the motor's `k_t i_max` plus the largest friction-table torque on the
+/// rotor, and the external torques. Hence `√E(t) ≤ c t` with `c = Σ_j τ_j / √(2 J_j)`, and
+/// over a run of duration `T`: `|θ̇_j| ≤ √(2/J_j) c T`, `|θ_j| ≤ √(2/J_j) c T²/2`, and a
+/// coupling of stiffness `k` and damping `B` between nodes `a`, `b` carries at most
+/// `√(2k) c T + B (|θ̇_a|max + |θ̇_b|max)`. An infinite current limit gives infinite bounds
+/// (then only finiteness is checked).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionBounds {
+    /// Per node (rotor first), rad.
+    pub angle: Vec<f64>,
+    /// Per node, rad/s.
+    pub velocity: Vec<f64>,
+    /// Per coupling (the first is the reaction torque), N·m.
+    pub coupling_torque: Vec<f64>,
+    /// The rotor's disturbance `τ_reac + f(ω_m) − τ_ext,0`, N·m.
+    pub disturbance: f64,
+    /// The motor's peak torque `k_t i_max`, N·m.
+    pub motor_torque: f64,
 }
 
 /// [`ChainPlant`] with a held current: the ODE integrated over one control period.

@@ -62,6 +62,8 @@ use plantc_dsl::ir::{self, JointKind};
 /// One joint of an [`Arm`], converted to nalgebra types.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmJoint {
+    /// The joint's name in the model.
+    pub name: String,
     /// Revolute or prismatic.
     pub kind: JointKind,
     /// Rotation of the joint frame at `q = 0` relative to the parent link frame.
@@ -116,6 +118,7 @@ impl Arm {
             .joints
             .iter()
             .map(|joint| ArmJoint {
+                name: joint.name.clone(),
                 kind: joint.kind,
                 origin_rotation: matrix_from_rows(&joint.origin.rotation),
                 origin_translation: Vector3::from(joint.origin.translation),

@@ -32,7 +32,8 @@ use super::control::JointMeasurement;
 use super::environment::Wall;
 use super::kinematics::LinkFrame;
 use super::{Arm, ArmJoint};
-use crate::integrate::{IntegrationError, OdeSystem, Rk4};
+use crate::divergence::Divergence;
+use crate::integrate::{OdeSystem, Rk4};
 use crate::sensors::{AxisSensors, REALISTIC_CURRENT_NOISE_RMS, SensorModel, VelocityMeasurement};
 
 /// RK4 sub-steps per control period. With `Ts = 1 ms` the step is `h = 0.25 ms`: RK4 is stable
@@ -251,9 +252,26 @@ impl<'a> ArmSimulation<'a> {
     }
 
     /// Hold `current_reference` for one sample period and integrate.
-    pub fn advance(&mut self, current_reference: &DVector<f64>) -> Result<(), IntegrationError> {
+    ///
+    /// Errors: a current reference, joint position or joint velocity that is not finite or
+    /// beyond [`CEILING`](crate::divergence::CEILING), named by its joint, with the time and a likely cause.
+    pub fn advance(&mut self, current_reference: &DVector<f64>) -> Result<(), Divergence> {
+        if let Some(joint_idx) = current_reference
+            .iter()
+            .position(|current| Divergence::out_of_range(*current, f64::INFINITY))
+        {
+            return Err(self.divergence(
+                joint_idx,
+                "current reference",
+                current_reference[joint_idx],
+                "A",
+                "the arm's controller produced it from an overflowed estimate or gain: check \
+                 its gains and the motors' torque_constant and gear_ratio",
+            ));
+        }
         self.plant.currents.copy_from(current_reference);
-        let result = self.integrator.advance(
+        // A non-finite state is found below, joint by joint.
+        let _ = self.integrator.advance(
             &self.plant,
             self.time,
             &mut self.state,
@@ -261,6 +279,51 @@ impl<'a> ArmSimulation<'a> {
             self.substeps,
         );
         self.time += self.sample_time;
-        result
+        let n_joints = self.plant.arm.dof();
+        for index in 0..2 * n_joints {
+            let value = self.state[index];
+            if Divergence::out_of_range(value, f64::INFINITY) {
+                let joint_idx = index % n_joints;
+                let (quantity, unit) = match (index < n_joints, self.plant.arm.joints()[joint_idx].kind) {
+                    (true, JointKind::Revolute) => ("angle", "rad"),
+                    (true, JointKind::Prismatic) => ("position", "m"),
+                    (false, JointKind::Revolute) => ("velocity", "rad/s"),
+                    (false, JointKind::Prismatic) => ("velocity", "m/s"),
+                };
+                return Err(self.divergence(
+                    joint_idx,
+                    quantity,
+                    value,
+                    unit,
+                    &format!(
+                        "the arm's dynamics ran away: its mass matrix became singular or the \
+                         integration ({} RK4 steps per {} s period) diverged; check the links' \
+                         masses and inertias, the motors' torque_constant, gear_ratio and \
+                         current_limit for a unit slip, and sample_time",
+                        self.substeps, self.sample_time
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn divergence(
+        &self,
+        joint_idx: usize,
+        quantity: &str,
+        value: f64,
+        unit: &'static str,
+        cause: &str,
+    ) -> Divergence {
+        Divergence {
+            block: format!("joint `{}`", self.plant.arm.joints()[joint_idx].name),
+            quantity: quantity.to_owned(),
+            value,
+            unit,
+            limit: f64::INFINITY,
+            time: self.time,
+            cause: cause.to_owned(),
+        }
     }
 }
