@@ -72,10 +72,10 @@ const MEASURED: &[(&str, &str, &str, f64)] = &[
     ("two-inertia", "ring-modes", "tau_reac_error_rms_nm", 1.091e0),
     ("two-inertia", "ring-modes", "theta_load_model_error_rms_rad", 2.337e-4),
     ("two-inertia", "ring-modes", "theta_load_recursive_error_rms_rad", 3.615e-3),
-    ("two-inertia", "pid-m1", "overshoot_percent", 1.328e1),
-    ("two-inertia", "pid-m1", "settling_time_2pct_s", 1.203e0),
-    ("two-inertia", "pid-m1", "current_peak_a", 3.899e-1),
-    ("two-inertia", "pid-m1", "theta_load_model_error_rms_rad", 5.966e-5),
+    ("two-inertia", "pid-load", "overshoot_percent", 1.328e1),
+    ("two-inertia", "pid-load", "settling_time_2pct_s", 1.203e0),
+    ("two-inertia", "pid-load", "current_peak_a", 3.899e-1),
+    ("two-inertia", "pid-load", "theta_load_model_error_rms_rad", 5.966e-5),
 ];
 
 #[test]
@@ -271,4 +271,129 @@ fn a_tustin_model_runs_and_its_observers_agree_with_zoh_on_slow_motion() {
         "model observer error rms with Tustin: {model_error:.4e} rad of a {travel:.3} rad move"
     );
     assert!(model_error < 3.2e-4 * travel, "{model_error} of {travel}");
+}
+
+fn chain_mut(model: &mut ir::Model) -> &mut ir::Chain {
+    match &mut model.plant {
+        ir::Plant::Chain(chain) => chain,
+        ir::Plant::Manipulator(_) => panic!("a chain model"),
+    }
+}
+
+fn short_run() -> RunOptions<'static> {
+    RunOptions {
+        duration: Some(0.05),
+        realistic_sensors: false,
+        seed: 0,
+        progress: None,
+    }
+}
+
+#[test]
+fn a_scenario_the_model_lacks_a_block_for_is_refused_before_it_runs_and_not_listed() {
+    // Observers: rigid-motion needs the reaction-torque observer (and the position observers
+    // need it too, so they go with it).
+    let mut no_observers = two_inertia();
+    let chain = chain_mut(&mut no_observers);
+    chain.observers.reaction_torque = None;
+    chain.observers.position = None;
+    chain.observers.model = None;
+    chain.pid = None;
+    let names: Vec<&str> = scenario::list(&no_observers)
+        .iter()
+        .map(|info| info.name)
+        .collect();
+    assert_eq!(names, ["ring-modes", "free-run", "excitation"]);
+    for name in &names {
+        scenario::validate(&no_observers, name).expect("listed scenarios run");
+        let outcome = scenario::run(&no_observers, name, &short_run()).expect("runs");
+        assert!(
+            outcome.plots.iter().all(|plot| plot.file_name != "reaction_torque.png"),
+            "{name}"
+        );
+    }
+    match scenario::validate(&no_observers, "rigid-motion") {
+        Err(scenario::ScenarioError::Unsupported(message)) => {
+            assert!(message.contains("reaction-torque observer"), "{message}");
+            assert!(message.contains("ring-modes, free-run, excitation"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // Controllers: pid-<mass> needs the PID.
+    match scenario::run(&no_observers, "pid-load", &short_run()) {
+        Err(scenario::ScenarioError::Unsupported(message)) => {
+            assert!(message.contains("a PID controller"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The PID's estimator: a PID reading an observer the model lacks.
+    let mut no_estimator = two_inertia();
+    let chain = chain_mut(&mut no_estimator);
+    let estimator = chain.pid.as_ref().expect("pid").estimator;
+    match estimator {
+        ir::PositionEstimator::Model => chain.observers.model = None,
+        ir::PositionEstimator::Recursive => chain.observers.position = None,
+    }
+    assert!(
+        !scenario::list(&no_estimator)
+            .iter()
+            .any(|info| info.name == "pid-load")
+    );
+    match scenario::validate(&no_estimator, "pid-load") {
+        Err(scenario::ScenarioError::Unsupported(message)) => {
+            assert!(message.contains("the observer the PID reads"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // Masses: a PID scenario is named by the mass, not by its index.
+    assert!(matches!(
+        scenario::validate(&two_inertia(), "pid-m1"),
+        Err(scenario::ScenarioError::Unknown { .. })
+    ));
+    scenario::validate(&two_inertia(), "pid-load").expect("pid-load");
+}
+
+#[test]
+fn a_runaway_stops_the_run_naming_the_block_and_the_time() {
+    // A torque constant 1e200 times too large: the motion overflows within a few periods.
+    let mut runaway = three_inertia();
+    chain_mut(&mut runaway).actuator.torque_constant *= 1e200;
+    let message = match scenario::run(&runaway, "ring-modes", &short_run()) {
+        Err(scenario::ScenarioError::Unsupported(message)) => message,
+        other => panic!("{other:?}"),
+    };
+    assert!(message.contains("at t = "), "{message}");
+    assert!(message.contains("torque_constant"), "{message}");
+    assert!(
+        ["observer", "actuator `motor`", "mass `m"]
+            .iter()
+            .any(|block| message.contains(block)),
+        "{message}"
+    );
+    // A sample time of 100 s on modes of about 300 rad/s: the plant is integrated in enough
+    // sub-steps to stay accurate, so the plant itself never runs away; the observers, designed
+    // for 1 ms, are what breaks, and the error names the one that does.
+    let mut slow = three_inertia();
+    slow.sample_time = 100.0;
+    let options = RunOptions {
+        duration: Some(1000.0),
+        ..short_run()
+    };
+    for name in ["ring-modes", "rigid-motion", "free-run", "pid-m3"] {
+        match scenario::run(&slow, name, &options) {
+            Ok(outcome) => assert!(
+                outcome
+                    .trace
+                    .rows()
+                    .iter()
+                    .all(|row| row.iter().all(|value| value.is_finite() && value.abs() < 1e100)),
+                "{name}"
+            ),
+            Err(scenario::ScenarioError::Unsupported(message)) => {
+                assert!(message.contains("observer"), "{name}: {message}");
+                assert!(message.contains("at t = "), "{name}: {message}");
+            }
+            Err(other) => panic!("{name}: {other:?}"),
+        }
+    }
 }

@@ -130,6 +130,11 @@ pub fn run_as(args: &Args, shown: &Path) -> ExitCode {
             Err(code) => return code,
         },
     };
+    // Before any output is prepared: the scenario exists and the model has what it needs.
+    if let Err(error) = scenario::validate(model, name) {
+        crate::errln!("error: {}: {error}", loaded.path_display);
+        return ExitCode::FAILURE;
+    }
     let inputs: Vec<&Path> = std::iter::once(args.model.as_path())
         .chain(args.truth.as_deref())
         .collect();
@@ -243,6 +248,39 @@ fn first_line(path: &Path) -> Option<String> {
     Some(line)
 }
 
+/// Checks, before anything is written, that every summary figure is finite and every column a
+/// figure draws is in the trace.
+fn check_outcome(outcome: &Outcome) -> Result<(), String> {
+    if let Some((name, value)) = outcome
+        .summary
+        .iter()
+        .find(|(_, value)| !value.is_finite())
+    {
+        return Err(format!(
+            "the summary figure `{name}` is {value}: the run produced values a figure cannot \
+             summarise; nothing was written"
+        ));
+    }
+    for spec in &outcome.plots {
+        for series in &spec.series {
+            let truth = match &series.role {
+                scenario::Role::Estimate { truth } => Some(truth),
+                _ => None,
+            };
+            for column in std::iter::once(&series.column).chain(truth) {
+                if outcome.trace.column(column).is_none() {
+                    return Err(format!(
+                        "the figure {} draws column `{column}`, which the trace does not have; \
+                         nothing was written",
+                        spec.file_name
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Writes the trace, the summary and the figures as one set; returns the file names written.
 fn write_outcome(
     set: OutputSet,
@@ -252,6 +290,7 @@ fn write_outcome(
     scenario_name: &str,
     truth: Option<(&str, &Model)>,
 ) -> Result<Vec<String>, String> {
+    check_outcome(outcome)?;
     let sample_time = model.sample_time;
     let mut written = Vec::new();
     let mut write = |name: &str, contents: &[u8]| {

@@ -19,6 +19,11 @@ use super::observers::{DisturbanceObserver, ReactionTorqueObserver};
 use super::pid::{PidSignals, SensorlessPid};
 use super::position_observer::RecursivePositionObserver;
 
+/// `error` of building `block`, with the block named.
+fn named(block: &str, error: LtiError) -> LtiError {
+    LtiError(format!("{block}: {}", error.0))
+}
+
 /// A sampled measurement of the actuator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainMeasurement {
@@ -65,12 +70,14 @@ impl ChainController {
             .disturbance
             .as_ref()
             .map(|parameters| DisturbanceObserver::new(parameters, ts, method))
-            .transpose()?;
+            .transpose()
+            .map_err(|error| named("the disturbance observer", error))?;
         let reaction_torque = observers
             .reaction_torque
             .as_ref()
             .map(|parameters| ReactionTorqueObserver::new(parameters, ts, method))
-            .transpose()?;
+            .transpose()
+            .map_err(|error| named("the reaction-torque observer", error))?;
         if reaction_torque.is_none() && (observers.position.is_some() || observers.model.is_some())
         {
             return Err(LtiError(
@@ -81,12 +88,14 @@ impl ChainController {
             .position
             .as_ref()
             .map(|parameters| RecursivePositionObserver::new(chain, parameters, ts, method))
-            .transpose()?;
+            .transpose()
+            .map_err(|error| named("the position observer", error))?;
         let model_observer = observers
             .model
             .as_ref()
             .map(|parameters| ModelObserver::new(chain, &parameters.method, ts, method))
-            .transpose()?;
+            .transpose()
+            .map_err(|error| named("the model observer", error))?;
         let nominal_torque_constant = observers
             .disturbance
             .as_ref()
@@ -110,7 +119,8 @@ impl ChainController {
                     chain.actuator.current_limit,
                     ts,
                     method,
-                )?;
+                )
+                .map_err(|error| named("the PID controller", error))?;
                 Ok((controller, parameters))
             })
             .transpose()?;

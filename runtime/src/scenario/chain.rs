@@ -53,7 +53,7 @@ use crate::chain::controller::ChainController;
 use crate::chain::metrics::{error_statistics, mean_error, rms, step_response};
 use crate::chain::plant::ChainPlant;
 use crate::chain::run::{ChainRunOptions, CommandLaw, PeriodView, run_chain};
-use crate::chain::simulation::DEFAULT_INTEGRATOR;
+use crate::chain::simulation::{DEFAULT_INTEGRATOR, substeps_needed};
 use crate::sensors::SensorModel;
 use crate::trace::{Summary, Trace};
 
@@ -77,50 +77,170 @@ pub const FREE_RUN_DURATION: f64 = 20.0;
 /// error against the experiment's length).
 pub const EXCITATION_DURATION: f64 = 120.0;
 
+/// Most RK4 steps of one run (control periods × sub-steps): about a minute of computing.
+pub const MAX_INTEGRATION_STEPS: f64 = 1e8;
+
 /// Most control periods of one run: the trace holds every period in memory (about 200 bytes
 /// per period for a three-mass chain, so 1 GB at this limit).
 pub const MAX_PERIODS: usize = 5_000_000;
 
-/// Names of the per-mass PID scenarios, for chains of up to this many masses.
-const PID_SCENARIO_NAMES: [&str; 16] = [
-    "pid-m1", "pid-m2", "pid-m3", "pid-m4", "pid-m5", "pid-m6", "pid-m7", "pid-m8", "pid-m9",
-    "pid-m10", "pid-m11", "pid-m12", "pid-m13", "pid-m14", "pid-m15", "pid-m16",
-];
+/// A chain scenario: what it runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    RigidMotion,
+    RingModes,
+    FreeRun,
+    Excitation,
+    /// The PID step of the mass at this index.
+    PidStep(usize),
+}
 
-/// The scenarios available for `chain`.
-pub fn list(chain: &ir::Chain) -> Vec<ScenarioInfo> {
-    let mut scenarios = vec![
-        ScenarioInfo {
-            name: "rigid-motion",
-            description: "step through a 1 rad/s pre-filter, rotor PD; rigid-motion estimate vs true centre",
-            duration: 10.0,
-        },
-        ScenarioInfo {
-            name: "ring-modes",
-            description: "open-loop current chirp across the flexible modes; reaction torque and positions, estimated vs true",
-            duration: 3.0,
-        },
-        ScenarioInfo {
-            name: "free-run",
-            description: "identification experiment: rotor decoupled, velocity plateaus of both signs and fast ramps (inertia, friction)",
-            duration: FREE_RUN_DURATION,
-        },
-        ScenarioInfo {
-            name: "excitation",
-            description: "identification experiment: multisine current around every flexible mode (stiffness, damping)",
-            duration: EXCITATION_DURATION,
-        },
-    ];
-    if chain.pid.is_some() {
-        for name in PID_SCENARIO_NAMES.iter().take(chain.masses.len()) {
-            scenarios.push(ScenarioInfo {
-                name,
-                description: "sensorless PID step of this mass (1-based from the rotor), estimated vs true",
-                duration: 5.0,
-            });
+/// Something a scenario needs from the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Requirement {
+    /// `observer reaction_torque { … }` (the rigid-motion estimate is built on it).
+    ReactionTorqueObserver,
+    /// `controller pid { … }`.
+    Pid,
+    /// The observer the PID reads (`estimator = recursive` or `model`).
+    PidEstimator,
+}
+
+impl Requirement {
+    fn met(self, chain: &ir::Chain) -> bool {
+        match self {
+            Requirement::ReactionTorqueObserver => chain.observers.reaction_torque.is_some(),
+            Requirement::Pid => chain.pid.is_some(),
+            Requirement::PidEstimator => chain.pid.as_ref().is_some_and(|pid| match pid.estimator {
+                ir::PositionEstimator::Recursive => chain.observers.position.is_some(),
+                ir::PositionEstimator::Model => chain.observers.model.is_some(),
+            }),
         }
     }
+
+    /// What to add to the model, in words and DSL.
+    fn words(self) -> &'static str {
+        match self {
+            Requirement::ReactionTorqueObserver => {
+                "a reaction-torque observer (`observer reaction_torque { bandwidth = 100 rad/s; }`)"
+            }
+            Requirement::Pid => {
+                "a PID controller (`controller pid { target = …; estimator = model; kp = …; ki = …; kd = …; derivative_bandwidth = …; }`)"
+            }
+            Requirement::PidEstimator => {
+                "the observer the PID reads (`observer position { … }` for `estimator = recursive`, `observer model { … }` for `estimator = model`)"
+            }
+        }
+    }
+}
+
+/// Every scenario a chain of this shape has, runnable or not, with what each needs.
+fn catalogue(chain: &ir::Chain) -> Vec<(ScenarioInfo, Kind, &'static [Requirement])> {
+    let info = |name: &'static str, description: &'static str, duration: f64| ScenarioInfo {
+        name,
+        description,
+        duration,
+    };
+    let mut scenarios = vec![
+        (
+            info(
+                "rigid-motion",
+                "step through a 1 rad/s pre-filter, rotor PD; rigid-motion estimate vs true centre",
+                10.0,
+            ),
+            Kind::RigidMotion,
+            &[Requirement::ReactionTorqueObserver][..],
+        ),
+        (
+            info(
+                "ring-modes",
+                "open-loop current chirp across the flexible modes; reaction torque and positions, estimated vs true",
+                3.0,
+            ),
+            Kind::RingModes,
+            &[][..],
+        ),
+        (
+            info(
+                "free-run",
+                "identification experiment: rotor decoupled, velocity plateaus of both signs and fast ramps (inertia, friction)",
+                FREE_RUN_DURATION,
+            ),
+            Kind::FreeRun,
+            &[][..],
+        ),
+        (
+            info(
+                "excitation",
+                "identification experiment: multisine current around every flexible mode (stiffness, damping)",
+                EXCITATION_DURATION,
+            ),
+            Kind::Excitation,
+            &[][..],
+        ),
+    ];
+    for (index, mass) in chain.masses.iter().enumerate() {
+        scenarios.push((
+            info(
+                super::intern(format!("pid-{}", mass.name)),
+                "sensorless PID step of this mass, estimated vs true",
+                5.0,
+            ),
+            Kind::PidStep(index),
+            &[Requirement::Pid, Requirement::PidEstimator][..],
+        ));
+    }
     scenarios
+}
+
+/// The scenarios `chain` can run: those whose every requirement the model meets.
+pub fn list(chain: &ir::Chain) -> Vec<ScenarioInfo> {
+    catalogue(chain)
+        .into_iter()
+        .filter(|(_, _, needs)| needs.iter().all(|need| need.met(chain)))
+        .map(|(info, _, _)| info)
+        .collect()
+}
+
+/// Checks that `chain` can run scenario `name` ([`validate`]).
+///
+/// Errors: [`ScenarioError::Unknown`] (with the runnable names) for a name no chain of this
+/// shape has; [`ScenarioError::Unsupported`] naming what the model lacks and what it can run.
+fn entry(chain: &ir::Chain, name: &str) -> Result<(ScenarioInfo, Kind), ScenarioError> {
+    let runnable: Vec<&'static str> = list(chain).iter().map(|info| info.name).collect();
+    let Some((info, kind, needs)) = catalogue(chain)
+        .into_iter()
+        .find(|(info, _, _)| info.name == name)
+    else {
+        return Err(ScenarioError::Unknown {
+            name: name.to_owned(),
+            known: runnable,
+        });
+    };
+    let missing: Vec<&str> = needs
+        .iter()
+        .filter(|need| !need.met(chain))
+        .map(|need| need.words())
+        .collect();
+    if !missing.is_empty() {
+        return Err(ScenarioError::Unsupported(format!(
+            "scenario `{name}` needs {}, which the model lacks; add it, or run one of \
+             the scenarios this model can run: {}",
+            missing.join(" and "),
+            runnable.join(", ")
+        )));
+    }
+    Ok((info, kind))
+}
+
+/// Checks that `chain` can run scenario `name`: the name exists and the model has every
+/// observer and controller it needs. [`run`] checks this first; `plantc simulate` before it
+/// prepares any output.
+///
+/// Errors: [`ScenarioError::Unknown`] (with the runnable names) for a name no chain of this
+/// shape has; [`ScenarioError::Unsupported`] naming what the model lacks and what it can run.
+pub fn validate(chain: &ir::Chain, name: &str) -> Result<(), ScenarioError> {
+    entry(chain, name).map(|_| ())
 }
 
 /// Runs scenario `name` with the observers and controllers of `model` (whose plant is
@@ -132,13 +252,28 @@ pub fn run(
     name: &str,
     options: &RunOptions<'_>,
 ) -> Result<Outcome, ScenarioError> {
-    let known = list(chain);
-    let Some(info) = known.iter().find(|info| info.name == name) else {
-        return Err(ScenarioError::Unknown {
-            name: name.to_owned(),
-            known: known.iter().map(|info| info.name).collect(),
-        });
+    let (info, kind) = entry(chain, name)?;
+    let pid_target = match kind {
+        Kind::PidStep(target) => Some(target),
+        _ => None,
     };
+    // Every column a figure draws is one the run records, checked before anything runs.
+    let plots = plots(chain, kind);
+    let recorded = crate::chain::run::columns(chain);
+    for series in plots.iter().flat_map(|plot| plot.series.iter()) {
+        let truth = match &series.role {
+            super::Role::Estimate { truth } => Some(truth),
+            _ => None,
+        };
+        for column in std::iter::once(&series.column).chain(truth) {
+            if !recorded.iter().any(|(recorded, _)| recorded == column) {
+                return Err(ScenarioError::Unsupported(format!(
+                    "scenario `{name}` would draw column `{column}`, which a run of this model \
+                     does not record"
+                )));
+            }
+        }
+    }
     let duration = options.duration.unwrap_or(info.duration);
     if !(duration.is_finite() && duration > 0.0) {
         return Err(ScenarioError::BadOption(format!(
@@ -159,98 +294,48 @@ pub fn run(
         progress: options.progress,
     };
     let plant = ChainPlant::new(true_chain);
-    let unsupported = |error: &dyn std::fmt::Display| ScenarioError::Unsupported(error.to_string());
-    let (trace, pid_target) = match name {
-        "rigid-motion" => {
-            if chain.observers.reaction_torque.is_none() {
-                return Err(ScenarioError::Unsupported(
-                    "rigid-motion needs a reaction-torque observer".into(),
-                ));
-            }
-            let controller =
-                ChainController::new(model, chain, None).map_err(|e| unsupported(&e))?;
-            let mut law = RigidMotionLaw::new(model, chain);
-            (
-                run_chain(
-                    model,
-                    chain,
-                    plant,
-                    controller,
-                    &mut law,
-                    periods,
-                    &run_options,
-                ),
-                None,
-            )
-        }
-        "ring-modes" => {
-            let controller =
-                ChainController::new(model, chain, None).map_err(|e| unsupported(&e))?;
-            let mut law = RingModesLaw::new(model, chain, periods as f64 * model.sample_time);
-            (
-                run_chain(
-                    model,
-                    chain,
-                    plant,
-                    controller,
-                    &mut law,
-                    periods,
-                    &run_options,
-                ),
-                None,
-            )
-        }
-        "free-run" | "excitation" => {
-            let controller =
-                ChainController::new(model, chain, None).map_err(|e| unsupported(&e))?;
-            let (plant, mut law): (ChainPlant, Box<dyn CommandLaw>) = if name == "free-run" {
-                (plant.decoupled(), Box::new(FreeRunLaw::new(chain)))
-            } else {
-                (plant, Box::new(ExcitationLaw::new(model, chain)))
-            };
-            (
-                run_chain(
-                    model,
-                    chain,
-                    plant,
-                    controller,
-                    law.as_mut(),
-                    periods,
-                    &run_options,
-                ),
-                None,
-            )
-        }
-        _ => {
-            let target = PID_SCENARIO_NAMES
-                .iter()
-                .position(|candidate| *candidate == name)
-                .unwrap_or(0);
+    let steps = periods as f64 * substeps_needed(&plant, model.sample_time) as f64;
+    if steps > MAX_INTEGRATION_STEPS {
+        return Err(ScenarioError::Unsupported(format!(
+            "the plant's fastest rate, {} rad/s, needs {steps:.3e} integration steps over \
+             {duration} s at sample_time = {} s (at most {MAX_INTEGRATION_STEPS:e}); check the \
+             inertias and stiffnesses for a unit slip, or shorten the run with --duration",
+            crate::divergence::short(plant.fastest_rate()),
+            crate::divergence::short(model.sample_time),
+        )));
+    }
+    let built = |pid: Option<ir::Pid>| {
+        ChainController::new(model, chain, pid).map_err(|error| {
+            ScenarioError::Unsupported(format!("the model's observers cannot be built: {error}"))
+        })
+    };
+    let run = |plant: ChainPlant, controller: ChainController, law: &mut dyn CommandLaw| {
+        run_chain(model, chain, plant, controller, law, periods, &run_options)
+    };
+    let trace = match kind {
+        Kind::RigidMotion => run(
+            plant,
+            built(None)?,
+            &mut RigidMotionLaw::new(model, chain),
+        ),
+        Kind::RingModes => run(
+            plant,
+            built(None)?,
+            &mut RingModesLaw::new(model, chain, periods as f64 * model.sample_time),
+        ),
+        Kind::FreeRun => run(plant.decoupled(), built(None)?, &mut FreeRunLaw::new(chain)),
+        Kind::Excitation => run(plant, built(None)?, &mut ExcitationLaw::new(model, chain)),
+        Kind::PidStep(target) => {
             let mut pid = chain.pid.clone().ok_or_else(|| {
                 ScenarioError::Unsupported("the model has no PID controller".into())
             })?;
             pid.target = ir::MassId(target);
-            let controller =
-                ChainController::new(model, chain, Some(pid)).map_err(|e| unsupported(&e))?;
-            let mut law = PidStepLaw;
-            (
-                run_chain(
-                    model,
-                    chain,
-                    plant,
-                    controller,
-                    &mut law,
-                    periods,
-                    &run_options,
-                ),
-                Some(target),
-            )
+            run(plant, built(Some(pid))?, &mut PidStepLaw)
         }
     };
     let trace = trace
         .map_err(|error| ScenarioError::Unsupported(format!("the simulation failed: {error}")))?;
     let summary = summarize(chain, &trace, pid_target);
-    let plots = plots(chain, name, pid_target);
     Ok(Outcome {
         trace,
         summary,
@@ -440,26 +525,29 @@ fn summarize(chain: &ir::Chain, trace: &Trace, pid_target: Option<usize>) -> Sum
 }
 
 /// The figures of a run.
-fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSpec> {
+fn plots(chain: &ir::Chain, kind: Kind) -> Vec<PlotSpec> {
     let plot = |file: &str, title: &str, y_label: &str, series: Vec<Series>| PlotSpec {
         file_name: file.into(),
         title: title.into(),
         y_label: y_label.into(),
         series,
     };
-    let mut plots = vec![plot(
-        "reaction_torque.png",
-        "Reaction torque: estimate vs truth",
-        "torque [N*m]",
-        vec![
-            Series::truth("tau_reac_true", "reaction torque, true"),
-            Series::estimate(
-                "tau_reac_estimate",
-                "reaction torque, observer estimate",
-                "tau_reac_true",
-            ),
-        ],
-    )];
+    let mut plots = Vec::new();
+    if chain.observers.reaction_torque.is_some() {
+        plots.push(plot(
+            "reaction_torque.png",
+            "Reaction torque: estimate vs truth",
+            "torque [N*m]",
+            vec![
+                Series::truth("tau_reac_true", "reaction torque, true"),
+                Series::estimate(
+                    "tau_reac_estimate",
+                    "reaction torque, observer estimate",
+                    "tau_reac_true",
+                ),
+            ],
+        ));
+    }
     let observers = &chain.observers;
     // Every scenario draws the motor current, with what it is compared with.
     let current_plot = |with: Option<Series>| {
@@ -467,8 +555,8 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
         series.extend(with);
         plot("current.png", "Motor current", "current [A]", series)
     };
-    match (name, pid_target) {
-        ("free-run", _) => {
+    match kind {
+        Kind::FreeRun => {
             plots.push(plot(
                 "velocity.png",
                 "Free run: rotor velocity",
@@ -483,7 +571,7 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                 "motor current, measured",
             ))));
         }
-        ("rigid-motion", _) => {
+        Kind::RigidMotion => {
             plots.push(plot(
                 "rigid_motion.png",
                 "Rigid motion: estimate vs inertia-weighted centre",
@@ -503,7 +591,7 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                 "motor current, measured",
             ))));
         }
-        (_, Some(target)) => {
+        Kind::PidStep(target) => {
             let mass = &chain.masses[target].name;
             let truth = format!("theta_{mass}_true");
             let mut series = vec![

@@ -23,6 +23,24 @@ pub struct ScenarioInfo {
     pub duration: f64,
 }
 
+/// `name` as a `&'static str`, stored once per distinct name: the scenario names of a chain
+/// are made from its masses' names (`pid-load`), and a process loads a handful of models.
+pub(crate) fn intern(name: String) -> &'static str {
+    use std::collections::BTreeSet;
+    use std::sync::{Mutex, OnceLock};
+    static NAMES: OnceLock<Mutex<BTreeSet<&'static str>>> = OnceLock::new();
+    let mut names = NAMES
+        .get_or_init(|| Mutex::new(BTreeSet::new()))
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(known) = names.get(name.as_str()) {
+        return known;
+    }
+    let name: &'static str = Box::leak(name.into_boxed_str());
+    names.insert(name);
+    name
+}
+
 /// Options of one run.
 pub struct RunOptions<'a> {
     /// Simulated duration, s; the scenario's default when `None`.
@@ -162,6 +180,37 @@ pub fn list(model: &Model) -> Vec<ScenarioInfo> {
     match &model.plant {
         Plant::Chain(chain) => chain::list(chain),
         Plant::Manipulator(arm) => crate::manipulator::scenarios::list_for(arm),
+    }
+}
+
+/// Checks that `model` can run scenario `name` (it exists for this kind of plant and the model
+/// has every observer, controller, joint and force sensor it needs), without running it.
+///
+/// Errors: [`ScenarioError::Unknown`] with the names the model can run, or
+/// [`ScenarioError::Unsupported`] saying what is missing and what the model can run.
+pub fn validate(model: &Model, name: &str) -> Result<(), ScenarioError> {
+    match &model.plant {
+        Plant::Chain(chain) => chain::validate(chain, name),
+        Plant::Manipulator(_) => {
+            let runnable: Vec<&'static str> = list(model).iter().map(|info| info.name).collect();
+            if runnable.contains(&name) {
+                Ok(())
+            } else if crate::manipulator::scenarios::list()
+                .iter()
+                .any(|info| info.name == name)
+            {
+                Err(ScenarioError::Unsupported(format!(
+                    "scenario `{name}` needs a joint, observer or controller this model does not \
+                     have; it can run: {}",
+                    runnable.join(", ")
+                )))
+            } else {
+                Err(ScenarioError::Unknown {
+                    name: name.to_owned(),
+                    known: runnable,
+                })
+            }
+        }
     }
 }
 
