@@ -49,7 +49,9 @@ pub fn run(args: &Args) -> ExitCode {
     let derived = derived(&loaded);
     let report = sections(&loaded, derived.as_ref());
     if args.json {
-        match serde_json::to_string_pretty(&Value::Object(report)) {
+        let mut report = Value::Object(report);
+        super::output::tidy_numbers(&mut report);
+        match serde_json::to_string_pretty(&report) {
             Ok(text) => crate::outln!("{text}"),
             Err(error) => {
                 crate::errln!("error: cannot format the report as JSON: {error}");
@@ -326,7 +328,14 @@ fn chain_text(chain: &ir::Chain, report: &Map<String, Value>, out: &mut String) 
         .zip(&modes.shapes)
         .enumerate()
     {
-        let shape_text: Vec<String> = shape.iter().map(|value| format!("{value:+.4}")).collect();
+        let shape_text: Vec<String> = shape
+            .iter()
+            .map(|value| {
+                // A component that rounds to zero prints as `+0.0000`, never `-0.0000`.
+                let rounded = (value * 1e4).round() / 1e4 + 0.0;
+                format!("{rounded:+.4}")
+            })
+            .collect();
         let _ = writeln!(
             out,
             "  {index}  {:>12} rad/s  {:>12} Hz   shape [{}]",
@@ -373,9 +382,10 @@ fn manipulator_text(manipulator: &ir::Manipulator, out: &mut String) {
     let _ = writeln!(out, "  tool on link {tool_link}");
 }
 
-/// Six significant digits, without trailing zeros.
+/// Six significant digits, without trailing zeros; a negative zero is `0`.
 fn format_number(value: f64) -> String {
-    plantc_dsl::number::format_significant(value, 6)
+    // `-0.0 + 0.0` is `+0.0`; every other value is unchanged.
+    plantc_dsl::number::format_significant(value + 0.0, 6)
 }
 
 #[cfg(test)]

@@ -77,6 +77,26 @@ pub fn holds_only_results(directory: &Path, classify: impl Fn(&str, &Path) -> Fo
     ours
 }
 
+/// Tidies the numbers of a JSON report for reading: a whole number of magnitude below 2⁵³
+/// (where every integer is exact) is written as an integer (`2`, not `2.0`), and a negative
+/// zero as `0`. Readers that take numbers as floats see the same values.
+pub fn tidy_numbers(value: &mut serde_json::Value) {
+    use serde_json::Value;
+    match value {
+        Value::Number(number) => {
+            if let Some(float) = number.as_f64().filter(|_| number.is_f64()) {
+                const EXACT: f64 = 9_007_199_254_740_992.0;
+                if float == float.trunc() && float.abs() < EXACT {
+                    *value = Value::from(float as i64);
+                }
+            }
+        }
+        Value::Array(items) => items.iter_mut().for_each(tidy_numbers),
+        Value::Object(fields) => fields.values_mut().for_each(tidy_numbers),
+        Value::Null | Value::Bool(_) | Value::String(_) => {}
+    }
+}
+
 /// True when `path` is a JSON object with the field `key` (how a command recognises the
 /// summary or report it wrote).
 pub fn json_has_field(path: &Path, key: &str) -> bool {

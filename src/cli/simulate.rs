@@ -188,6 +188,7 @@ pub fn run_as(args: &Args, shown: &Path) -> ExitCode {
             for file in written {
                 crate::outln!("wrote {}", shown.join(file).display());
             }
+            crate::outln!("{}", verdict(name, &outcome.summary));
             ExitCode::SUCCESS
         }
         Err(message) => {
@@ -246,6 +247,71 @@ fn first_line(path: &Path) -> Option<String> {
         .read_line(&mut line)
         .ok()?;
     Some(line)
+}
+
+/// The unit a summary figure's name ends in (`_s`, `_rad`, `_nm`, …), and the name without it.
+fn split_unit(key: &str) -> (&str, &'static str) {
+    const UNITS: [(&str, &str); 9] = [
+        ("_rad_s", "rad/s"),
+        ("_percent", "%"),
+        ("_rad", "rad"),
+        ("_nm", "N*m"),
+        ("_m_s", "m/s"),
+        ("_s", "s"),
+        ("_a", "A"),
+        ("_n", "N"),
+        ("_m", "m"),
+    ];
+    UNITS
+        .iter()
+        .find_map(|(suffix, unit)| key.strip_suffix(suffix).map(|base| (base, *unit)))
+        .unwrap_or((key, ""))
+}
+
+/// One line on how the run went, from its summary figures: settled or not (and when), the
+/// overshoot, and every RMS error (of an estimate, or of a tracking), with units.
+fn verdict(scenario: &str, summary: &plantc_runtime::trace::Summary) -> String {
+    let number = |value: f64| plantc_dsl::number::format_significant(value + 0.0, 4);
+    let with_unit = |key: &str, value: f64| {
+        let (_, unit) = split_unit(key);
+        if unit.is_empty() {
+            number(value)
+        } else {
+            format!("{} {unit}", number(value))
+        }
+    };
+    let mut parts = Vec::new();
+    let settling = summary
+        .iter()
+        .find(|(key, _)| key.starts_with("settling_time"));
+    match (summary.get("settled"), settling) {
+        (Some(settled), _) if *settled == 0.0 => parts.push("did NOT settle within the run".into()),
+        (_, Some((key, time))) if time.is_finite() => {
+            let band = if key.contains("2pct") { " (2 % band)" } else { "" };
+            parts.push(format!("settled in {}{band}", with_unit(key, *time)));
+        }
+        _ => {}
+    }
+    if let Some((key, overshoot)) = summary.iter().find(|(key, _)| key.starts_with("overshoot")) {
+        parts.push(format!("overshoot {}", with_unit(key, *overshoot)));
+    }
+    let errors: Vec<String> = summary
+        .iter()
+        .filter_map(|(key, value)| {
+            let (base, _) = split_unit(key);
+            let quantity = base
+                .strip_suffix("_error_rms")
+                .or_else(|| base.strip_suffix("_rms_error"))?;
+            Some(format!("{quantity} {}", with_unit(key, *value)))
+        })
+        .collect();
+    if !errors.is_empty() {
+        parts.push(format!("RMS errors: {}", errors.join(", ")));
+    }
+    if parts.is_empty() {
+        parts.push("ran to the end (no step response or estimate to judge)".into());
+    }
+    format!("{scenario}: {}", parts.join("; "))
 }
 
 /// Checks, before anything is written, that every summary figure is finite and every column a
@@ -335,6 +401,7 @@ fn write_outcome(
     if let Some((truth, _)) = truth {
         summary["truth"] = json!(truth);
     }
+    super::output::tidy_numbers(&mut summary);
     let text = serde_json::to_string_pretty(&summary)
         .map_err(|error| format!("cannot encode the summary: {error}"))?;
     write("summary.json", format!("{text}\n").as_bytes())?;
@@ -356,9 +423,124 @@ mod tests {
     }
 
     fn plantc(arguments: &[&str]) -> ExitCode {
+        plantc_output(arguments).0
+    }
+
+    fn plantc_output(arguments: &[&str]) -> (ExitCode, String, String) {
         let mut all = vec![OsString::from("plantc"), OsString::from("simulate")];
         all.extend(arguments.iter().map(OsString::from));
-        crate::cli::console::capture(|| crate::cli::run(all)).0
+        crate::cli::console::capture(|| crate::cli::run(all))
+    }
+
+    /// The three-inertia model with `from` replaced by `to`, written into `directory`.
+    fn variant(directory: &std::path::Path, from: &str, to: &str) -> String {
+        let source = std::fs::read_to_string(model_path()).expect("model");
+        assert!(source.contains(from), "{from}");
+        let path = directory.join("variant.plant");
+        std::fs::write(&path, source.replace(from, to)).expect("write");
+        path.to_str().expect("utf-8").to_owned()
+    }
+
+    #[test]
+    fn a_runaway_fails_naming_the_block_and_the_time_and_writes_nothing() {
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let model = variant(
+            directory.path(),
+            "torque_constant = 40.6 mN*m/A",
+            "torque_constant = 1e200 N*m/A",
+        );
+        let output = directory.path().join("out");
+        let (code, stdout, stderr) = plantc_output(&[
+            &model,
+            "--scenario",
+            "pid-m3",
+            "-o",
+            output.to_str().expect("utf-8"),
+        ]);
+        assert_eq!(code, ExitCode::FAILURE, "{stdout}");
+        assert!(!output.exists(), "nothing is written");
+        assert!(stderr.contains("at t = "), "{stderr}");
+        assert!(stderr.contains("observer") || stderr.contains("actuator `motor`"), "{stderr}");
+        assert!(stderr.contains("check torque_constant"), "{stderr}");
+    }
+
+    #[test]
+    fn a_scenario_needing_a_missing_observer_is_refused_before_any_output_and_not_listed() {
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let model = variant(
+            directory.path(),
+            "observer reaction_torque { bandwidth = 100 rad/s; }",
+            "",
+        );
+        // The position observers and the PID's estimator need the reaction-torque observer;
+        // drop them too.
+        let source = std::fs::read_to_string(&model).expect("variant");
+        let start = source.find("    observer position").expect("position observer");
+        let end = source.rfind("\n}").expect("end of chain");
+        std::fs::write(&model, format!("{}{}", &source[..start], &source[end..])).expect("write");
+        let (code, listed, _) = plantc_output(&[&model, "--list"]);
+        assert_eq!(code, ExitCode::SUCCESS);
+        let names: Vec<&str> = listed
+            .lines()
+            .filter_map(|line| line.split_whitespace().next())
+            .collect();
+        assert_eq!(names, ["ring-modes", "free-run", "excitation"], "{listed}");
+        let output = directory.path().join("out");
+        for scenario in ["rigid-motion", "pid-m3"] {
+            let (code, _, stderr) = plantc_output(&[
+                &model,
+                "--scenario",
+                scenario,
+                "-o",
+                output.to_str().expect("utf-8"),
+            ]);
+            assert_eq!(code, ExitCode::FAILURE);
+            assert!(
+                stderr.contains("this model can run: ring-modes, free-run, excitation"),
+                "{stderr}"
+            );
+            assert!(!output.exists(), "{scenario}: nothing is prepared or written");
+        }
+        // ring-modes runs without any observer, and a rerun replaces its results.
+        for _ in 0..2 {
+            let (code, stdout, stderr) = plantc_output(&[
+                &model,
+                "--scenario",
+                "ring-modes",
+                "--duration",
+                "0.1",
+                "-o",
+                output.to_str().expect("utf-8"),
+            ]);
+            assert_eq!(code, ExitCode::SUCCESS, "{stderr}");
+            assert!(stdout.contains("wrote"), "{stdout}");
+        }
+        assert!(!output.join("reaction_torque.png").exists());
+    }
+
+    #[test]
+    fn the_verdict_line_says_whether_the_step_settled_with_units() {
+        let directory = tempfile::tempdir().expect("temporary directory");
+        let output = directory.path().join("out");
+        let out = output.to_str().expect("utf-8");
+        let arguments = |duration: &'static str| {
+            [model_path(), "--scenario".into(), "pid-m3".into(), "--duration".into(), duration.into(), "-o".into(), out.into(), "--force".into()]
+        };
+        let run = |duration| {
+            let arguments = arguments(duration);
+            let arguments: Vec<&str> = arguments.iter().map(String::as_str).collect();
+            let (code, stdout, stderr) = plantc_output(&arguments);
+            assert_eq!(code, ExitCode::SUCCESS, "{stderr}");
+            stdout.lines().last().expect("verdict").to_owned()
+        };
+        // The three-inertia step settles in about 4.3 s (runtime/tests/chain_scenarios.rs).
+        let settled = run("6");
+        assert!(settled.starts_with("pid-m3: settled in 4."), "{settled}");
+        assert!(settled.contains(" s (2 % band); overshoot "), "{settled}");
+        assert!(settled.contains("theta_m3_model ") && settled.contains(" rad"), "{settled}");
+        assert!(settled.contains("tau_reac ") && settled.contains(" N*m"), "{settled}");
+        let unsettled = run("1");
+        assert!(unsettled.starts_with("pid-m3: did NOT settle within the run"), "{unsettled}");
     }
 
     #[test]
@@ -506,7 +688,7 @@ mod tests {
         // `encoder_counts = 2^24;` on both motors of the model file.
         assert_eq!(
             summary_of(&[])["encoder_counts_per_joint"],
-            serde_json::json!([16_777_216.0, 16_777_216.0])
+            serde_json::json!([16_777_216, 16_777_216])
         );
         assert!(summary_of(&["--ideal-sensors"])["encoder_counts_per_joint"].is_null());
     }
