@@ -491,5 +491,26 @@ mod tests {
         assert_eq!(format_number(2.09e-5), "2.09e-5");
         assert_eq!(format_number(0.001), "0.001");
         assert_eq!(format_number(1000.0), "1000");
+        assert_eq!(format_number(-0.0), "0");
+    }
+
+    #[test]
+    fn the_printed_reports_have_no_negative_zero_and_whole_numbers_as_integers() {
+        // The arm's joint origins have pitch −0 after the rotation is decomposed.
+        let report = report("two-link-arm.plant");
+        assert_eq!(report["parameters"]["joint.elbow.origin.pitch"].as_f64(), Some(-0.0));
+        let mut printed = Value::Object(report);
+        super::super::output::tidy_numbers(&mut printed);
+        let text = serde_json::to_string_pretty(&printed).expect("json");
+        assert!(!text.contains("-0.0,") && !text.contains(": -0,"), "{text}");
+        assert!(text.contains("\"joint.elbow.origin.pitch\": 0,"), "{text}");
+        assert!(text.contains("\"controller.force.kp\": 400,"), "{text}");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two-link-arm.plant");
+        let loaded = super::super::load::load(&path).expect("loads");
+        let text = text_report(&loaded, &sections(&loaded, None), None);
+        assert!(
+            !text.split_whitespace().any(|word| word == "-0" || word.starts_with("-0.0000")),
+            "{text}"
+        );
     }
 }

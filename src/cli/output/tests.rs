@@ -231,3 +231,19 @@ fn io_errors_read_plainly() {
     let other = plain_io_error(&Error::from_raw_os_error(5));
     assert!(!other.contains("os error"), "{other}");
 }
+
+#[test]
+fn tidied_numbers_are_integers_when_whole_and_never_negative_zero() {
+    let mut value = serde_json::json!({
+        "joint": 2.0,
+        "pitch": -0.0,
+        "gain": 0.5,
+        "counts": [16384.0, 1e300],
+        "nested": { "settled": 1.0, "name": "m3" }
+    });
+    tidy_numbers(&mut value);
+    assert_eq!(
+        serde_json::to_string(&value).expect("json"),
+        r#"{"counts":[16384,1e+300],"gain":0.5,"joint":2,"nested":{"name":"m3","settled":1},"pitch":0}"#
+    );
+}
