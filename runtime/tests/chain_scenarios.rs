@@ -308,14 +308,20 @@ fn a_scenario_the_model_lacks_a_block_for_is_refused_before_it_runs_and_not_list
         scenario::validate(&no_observers, name).expect("listed scenarios run");
         let outcome = scenario::run(&no_observers, name, &short_run()).expect("runs");
         assert!(
-            outcome.plots.iter().all(|plot| plot.file_name != "reaction_torque.png"),
+            outcome
+                .plots
+                .iter()
+                .all(|plot| plot.file_name != "reaction_torque.png"),
             "{name}"
         );
     }
     match scenario::validate(&no_observers, "rigid-motion") {
         Err(scenario::ScenarioError::Unsupported(message)) => {
             assert!(message.contains("reaction-torque observer"), "{message}");
-            assert!(message.contains("ring-modes, free-run, excitation"), "{message}");
+            assert!(
+                message.contains("ring-modes, free-run, excitation"),
+                "{message}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -382,11 +388,9 @@ fn a_runaway_stops_the_run_naming_the_block_and_the_time() {
     for name in ["ring-modes", "rigid-motion", "free-run", "pid-m3"] {
         match scenario::run(&slow, name, &options) {
             Ok(outcome) => assert!(
-                outcome
-                    .trace
-                    .rows()
+                outcome.trace.rows().iter().all(|row| row
                     .iter()
-                    .all(|row| row.iter().all(|value| value.is_finite() && value.abs() < 1e100)),
+                    .all(|value| value.is_finite() && value.abs() < 1e100)),
                 "{name}"
             ),
             Err(scenario::ScenarioError::Unsupported(message)) => {

@@ -498,7 +498,10 @@ mod tests {
     fn the_printed_reports_have_no_negative_zero_and_whole_numbers_as_integers() {
         // The arm's joint origins have pitch −0 after the rotation is decomposed.
         let report = report("two-link-arm.plant");
-        assert_eq!(report["parameters"]["joint.elbow.origin.pitch"].as_f64(), Some(-0.0));
+        assert_eq!(
+            report["parameters"]["joint.elbow.origin.pitch"].as_f64(),
+            Some(-0.0)
+        );
         let mut printed = Value::Object(report);
         super::super::output::tidy_numbers(&mut printed);
         let text = serde_json::to_string_pretty(&printed).expect("json");
@@ -509,7 +512,9 @@ mod tests {
         let loaded = super::super::load::load(&path).expect("loads");
         let text = text_report(&loaded, &sections(&loaded, None), None);
         assert!(
-            !text.split_whitespace().any(|word| word == "-0" || word.starts_with("-0.0000")),
+            !text
+                .split_whitespace()
+                .any(|word| word == "-0" || word.starts_with("-0.0000")),
             "{text}"
         );
     }

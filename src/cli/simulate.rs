@@ -287,7 +287,11 @@ fn verdict(scenario: &str, summary: &plantc_runtime::trace::Summary) -> String {
     match (summary.get("settled"), settling) {
         (Some(settled), _) if *settled == 0.0 => parts.push("did NOT settle within the run".into()),
         (_, Some((key, time))) if time.is_finite() => {
-            let band = if key.contains("2pct") { " (2 % band)" } else { "" };
+            let band = if key.contains("2pct") {
+                " (2 % band)"
+            } else {
+                ""
+            };
             parts.push(format!("settled in {}{band}", with_unit(key, *time)));
         }
         _ => {}
@@ -317,11 +321,7 @@ fn verdict(scenario: &str, summary: &plantc_runtime::trace::Summary) -> String {
 /// Checks, before anything is written, that every summary figure is finite and every column a
 /// figure draws is in the trace.
 fn check_outcome(outcome: &Outcome) -> Result<(), String> {
-    if let Some((name, value)) = outcome
-        .summary
-        .iter()
-        .find(|(_, value)| !value.is_finite())
-    {
+    if let Some((name, value)) = outcome.summary.iter().find(|(_, value)| !value.is_finite()) {
         return Err(format!(
             "the summary figure `{name}` is {value}: the run produced values a figure cannot \
              summarise; nothing was written"
@@ -460,7 +460,10 @@ mod tests {
         assert_eq!(code, ExitCode::FAILURE, "{stdout}");
         assert!(!output.exists(), "nothing is written");
         assert!(stderr.contains("at t = "), "{stderr}");
-        assert!(stderr.contains("observer") || stderr.contains("actuator `motor`"), "{stderr}");
+        assert!(
+            stderr.contains("observer") || stderr.contains("actuator `motor`"),
+            "{stderr}"
+        );
         assert!(stderr.contains("check torque_constant"), "{stderr}");
     }
 
@@ -475,7 +478,9 @@ mod tests {
         // The position observers and the PID's estimator need the reaction-torque observer;
         // drop them too.
         let source = std::fs::read_to_string(&model).expect("variant");
-        let start = source.find("    observer position").expect("position observer");
+        let start = source
+            .find("    observer position")
+            .expect("position observer");
         let end = source.rfind("\n}").expect("end of chain");
         std::fs::write(&model, format!("{}{}", &source[..start], &source[end..])).expect("write");
         let (code, listed, _) = plantc_output(&[&model, "--list"]);
@@ -499,7 +504,10 @@ mod tests {
                 stderr.contains("this model can run: ring-modes, free-run, excitation"),
                 "{stderr}"
             );
-            assert!(!output.exists(), "{scenario}: nothing is prepared or written");
+            assert!(
+                !output.exists(),
+                "{scenario}: nothing is prepared or written"
+            );
         }
         // ring-modes runs without any observer, and a rerun replaces its results.
         for _ in 0..2 {
@@ -524,7 +532,16 @@ mod tests {
         let output = directory.path().join("out");
         let out = output.to_str().expect("utf-8");
         let arguments = |duration: &'static str| {
-            [model_path(), "--scenario".into(), "pid-m3".into(), "--duration".into(), duration.into(), "-o".into(), out.into(), "--force".into()]
+            [
+                model_path(),
+                "--scenario".into(),
+                "pid-m3".into(),
+                "--duration".into(),
+                duration.into(),
+                "-o".into(),
+                out.into(),
+                "--force".into(),
+            ]
         };
         let run = |duration| {
             let arguments = arguments(duration);
@@ -537,10 +554,19 @@ mod tests {
         let settled = run("6");
         assert!(settled.starts_with("pid-m3: settled in 4."), "{settled}");
         assert!(settled.contains(" s (2 % band); overshoot "), "{settled}");
-        assert!(settled.contains("theta_m3_model ") && settled.contains(" rad"), "{settled}");
-        assert!(settled.contains("tau_reac ") && settled.contains(" N*m"), "{settled}");
+        assert!(
+            settled.contains("theta_m3_model ") && settled.contains(" rad"),
+            "{settled}"
+        );
+        assert!(
+            settled.contains("tau_reac ") && settled.contains(" N*m"),
+            "{settled}"
+        );
         let unsettled = run("1");
-        assert!(unsettled.starts_with("pid-m3: did NOT settle within the run"), "{unsettled}");
+        assert!(
+            unsettled.starts_with("pid-m3: did NOT settle within the run"),
+            "{unsettled}"
+        );
     }
 
     #[test]

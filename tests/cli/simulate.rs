@@ -41,7 +41,11 @@ fn simulate_within(arguments: &[&std::ffi::OsStr], limit: Duration) -> Output {
 #[test]
 fn a_spring_too_soft_for_the_kalman_design_is_an_error_naming_the_observer() {
     let root = tempfile::tempdir().expect("temp dir");
-    let model = variant(root.path(), "let spring = 1.62 kN/m;", "let spring = 1e-10 kN/m;");
+    let model = variant(
+        root.path(),
+        "let spring = 1.62 kN/m;",
+        "let spring = 1e-10 kN/m;",
+    );
     let out = root.path().join("out");
     // One million Riccati iterations take about 8 s in a debug build.
     let output = simulate_within(
@@ -68,7 +72,10 @@ fn a_spring_too_soft_for_the_kalman_design_is_an_error_naming_the_observer() {
 fn a_sample_time_of_100_s_is_simulated_or_refused_with_the_block_that_breaks() {
     let root = tempfile::tempdir().expect("temp dir");
     let model = variant(root.path(), "sample_time = 1 ms;", "sample_time = 100 s;");
-    let listed = simulate_within(&[model.as_os_str(), "--list".as_ref()], Duration::from_secs(60));
+    let listed = simulate_within(
+        &[model.as_os_str(), "--list".as_ref()],
+        Duration::from_secs(60),
+    );
     assert!(listed.status.success(), "{}", text(&listed.stderr));
     for scenario in ["ring-modes", "rigid-motion", "free-run", "pid-m3"] {
         let out = root.path().join(scenario);

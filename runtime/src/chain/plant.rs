@@ -207,7 +207,10 @@ impl ChainPlant {
     pub fn motion_bounds(&self, duration: f64, external_peaks: &[f64]) -> MotionBounds {
         let nodes = self.node_count();
         let table_peak = self.friction.table.as_ref().map_or(0.0, |table| {
-            table.torque.iter().fold(0.0, |peak: f64, t| peak.max(t.abs()))
+            table
+                .torque
+                .iter()
+                .fold(0.0, |peak: f64, t| peak.max(t.abs()))
         });
         let motor_torque = self.torque_constant.abs() * self.current_limit;
         // d√E/dt ≤ Σ_j τ_j / √(2 J_j), with τ_j the largest torque that can feed node j.

@@ -71,7 +71,9 @@ impl std::fmt::Display for RunError {
     fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RunError::Diverged(divergence) => divergence.fmt(formatter),
-            RunError::Integrator(error) => write!(formatter, "the chain plant's integrator: {error}"),
+            RunError::Integrator(error) => {
+                write!(formatter, "the chain plant's integrator: {error}")
+            }
             RunError::Estimator(error) => write!(formatter, "the rigid-motion estimator: {error}"),
         }
     }
@@ -289,10 +291,18 @@ fn column_specs(chain: &ir::Chain) -> Vec<ColumnSpec> {
     columns.push(spec("theta_rigid_true", "rad", What::RigidAngle));
     let observers = &chain.observers;
     if observers.disturbance.is_some() {
-        columns.push(spec("disturbance_estimate", "N*m", What::DisturbanceEstimate));
+        columns.push(spec(
+            "disturbance_estimate",
+            "N*m",
+            What::DisturbanceEstimate,
+        ));
     }
     if observers.reaction_torque.is_some() {
-        columns.push(spec("tau_reac_estimate", "N*m", What::ReactionTorqueEstimate));
+        columns.push(spec(
+            "tau_reac_estimate",
+            "N*m",
+            What::ReactionTorqueEstimate,
+        ));
         columns.push(spec("theta_rigid_estimate", "rad", What::RigidEstimate));
     }
     if observers.position.is_some() {
@@ -366,9 +376,7 @@ impl Watch {
                 }
                 What::Disturbance => PLANT_MARGIN * bounds.disturbance,
                 What::RigidAngle => PLANT_MARGIN * mass_angle,
-                What::DisturbanceEstimate => {
-                    ESTIMATE_MARGIN * (bounds.disturbance + torque_scale)
-                }
+                What::DisturbanceEstimate => ESTIMATE_MARGIN * (bounds.disturbance + torque_scale),
                 What::ReactionTorqueEstimate => {
                     ESTIMATE_MARGIN
                         * (bounds.coupling_torque.first().copied().unwrap_or(0.0) + torque_scale)
@@ -530,7 +538,11 @@ impl Watch {
             ),
             What::DisturbanceEstimate => {
                 let (block, cause) = observer("the disturbance observer");
-                (block, "estimate of the disturbance torque".to_owned(), cause)
+                (
+                    block,
+                    "estimate of the disturbance torque".to_owned(),
+                    cause,
+                )
             }
             What::ReactionTorqueEstimate => {
                 let (block, cause) = observer("the reaction-torque observer");
@@ -538,15 +550,27 @@ impl Watch {
             }
             What::RigidEstimate => {
                 let (block, cause) = observer("the rigid-motion estimator");
-                (block, "estimate of the rigid-motion angle".to_owned(), cause)
+                (
+                    block,
+                    "estimate of the rigid-motion angle".to_owned(),
+                    cause,
+                )
             }
             What::RecursiveEstimate(mass) => {
                 let (block, cause) = observer("the position observer");
-                (block, format!("estimate of {}'s angle", name(mass + 1)), cause)
+                (
+                    block,
+                    format!("estimate of {}'s angle", name(mass + 1)),
+                    cause,
+                )
             }
             What::ModelEstimate(mass) => {
                 let (block, cause) = observer("the model observer");
-                (block, format!("estimate of {}'s angle", name(mass + 1)), cause)
+                (
+                    block,
+                    format!("estimate of {}'s angle", name(mass + 1)),
+                    cause,
+                )
             }
         };
         Divergence {

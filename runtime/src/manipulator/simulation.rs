@@ -284,12 +284,13 @@ impl<'a> ArmSimulation<'a> {
             let value = self.state[index];
             if Divergence::out_of_range(value, f64::INFINITY) {
                 let joint_idx = index % n_joints;
-                let (quantity, unit) = match (index < n_joints, self.plant.arm.joints()[joint_idx].kind) {
-                    (true, JointKind::Revolute) => ("angle", "rad"),
-                    (true, JointKind::Prismatic) => ("position", "m"),
-                    (false, JointKind::Revolute) => ("velocity", "rad/s"),
-                    (false, JointKind::Prismatic) => ("velocity", "m/s"),
-                };
+                let (quantity, unit) =
+                    match (index < n_joints, self.plant.arm.joints()[joint_idx].kind) {
+                        (true, JointKind::Revolute) => ("angle", "rad"),
+                        (true, JointKind::Prismatic) => ("position", "m"),
+                        (false, JointKind::Revolute) => ("velocity", "rad/s"),
+                        (false, JointKind::Prismatic) => ("velocity", "m/s"),
+                    };
                 return Err(self.divergence(
                     joint_idx,
                     quantity,

@@ -30,9 +30,15 @@
 //! * `excitation`: the identification experiment of the couplings (output-error fit): a
 //!   multisine current with lines around every flexible mode of the model, the rigid mode held
 //!   by a weak rotor servo, see [`super::chain_experiments`].
-//! * `pid-m1`, `pid-m2`, …: the model's sensorless PID, retargeted at mass 1, 2, … (the number
-//!   is the mass's position from the rotor, 1-based), with its estimator; the reference steps
-//!   from 0 to [`PID_STEP`] rad at [`PID_STEP_TIME`].
+//! * `pid-<mass>` (`pid-load` for `mass load`): the model's sensorless PID, retargeted at that
+//!   mass, with its estimator; the reference steps from 0 to [`PID_STEP`] rad at
+//!   [`PID_STEP_TIME`].
+//!
+//! What each scenario needs from the model (`rigid-motion` a reaction-torque observer, `pid-*`
+//! the PID and the observer it reads) is declared with it; [`list`] shows only the scenarios
+//! the model can run and [`validate`] refuses the others before anything runs, with what is
+//! missing and what the model can run. The figures drawn are checked against the columns the
+//! run records, also before it runs.
 //!
 //! Summary figures (SI units, the unit is the key's suffix): for every estimate, the RMS and
 //! maximum error after [`ESTIMATION_TRANSIENT`] (`<quantity>_error_rms_<unit>`,
@@ -111,10 +117,12 @@ impl Requirement {
         match self {
             Requirement::ReactionTorqueObserver => chain.observers.reaction_torque.is_some(),
             Requirement::Pid => chain.pid.is_some(),
-            Requirement::PidEstimator => chain.pid.as_ref().is_some_and(|pid| match pid.estimator {
-                ir::PositionEstimator::Recursive => chain.observers.position.is_some(),
-                ir::PositionEstimator::Model => chain.observers.model.is_some(),
-            }),
+            Requirement::PidEstimator => {
+                chain.pid.as_ref().is_some_and(|pid| match pid.estimator {
+                    ir::PositionEstimator::Recursive => chain.observers.position.is_some(),
+                    ir::PositionEstimator::Model => chain.observers.model.is_some(),
+                })
+            }
         }
     }
 
@@ -313,11 +321,7 @@ pub fn run(
         run_chain(model, chain, plant, controller, law, periods, &run_options)
     };
     let trace = match kind {
-        Kind::RigidMotion => run(
-            plant,
-            built(None)?,
-            &mut RigidMotionLaw::new(model, chain),
-        ),
+        Kind::RigidMotion => run(plant, built(None)?, &mut RigidMotionLaw::new(model, chain)),
         Kind::RingModes => run(
             plant,
             built(None)?,
