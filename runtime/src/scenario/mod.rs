@@ -238,7 +238,7 @@ pub fn run_against(
             difference.message
         )));
     }
-    match (&model.plant, &truth.plant) {
+    let outcome = match (&model.plant, &truth.plant) {
         (Plant::Chain(chain), Plant::Chain(true_chain)) => {
             chain::run(model, chain, true_chain, name, options)
         }
@@ -248,5 +248,60 @@ pub fn run_against(
         _ => Err(ScenarioError::Unsupported(
             "the truth is another kind of plant".into(),
         )),
+    }?;
+    check_trace(&outcome.trace)?;
+    Ok(outcome)
+}
+
+/// The backstop of every plant kind: a trace value that is NaN, infinite or beyond
+/// [`CEILING`](crate::divergence::CEILING) is an error naming its column and time. (A chain's
+/// run checks its values each period against tighter limits and names the block; an arm's
+/// estimates and commands are caught here.)
+fn check_trace(trace: &Trace) -> Result<(), ScenarioError> {
+    use crate::divergence::{Divergence, short};
+    let columns = trace.columns();
+    let time_column = columns.iter().position(|column| column.name == "time");
+    for row in trace.rows() {
+        let Some(index) = row
+            .iter()
+            .position(|value| Divergence::out_of_range(*value, f64::INFINITY))
+        else {
+            continue;
+        };
+        let column = &columns[index];
+        let time = time_column.map_or(f64::NAN, |time| row[time]);
+        return Err(ScenarioError::Unsupported(format!(
+            "the simulation ran away: `{}` [{}] became {} at t = {} s; an estimator or \
+             controller of the model diverged, or its numbers overflow: check the gains and \
+             bandwidths against the sample time, and the torque constants, masses and \
+             inertias for a unit slip",
+            column.name,
+            column.unit,
+            short(row[index]),
+            short(time)
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_non_finite_or_enormous_trace_value_is_named_by_column_and_time() {
+        let mut trace = Trace::new([("time", "s"), ("tau_hat_elbow", "N*m")]);
+        trace.push(vec![0.0, 1.0]);
+        assert!(check_trace(&trace).is_ok());
+        trace.push(vec![0.001, 2e100]);
+        let message = check_trace(&trace).expect_err("runaway").to_string();
+        assert!(
+            message.contains("`tau_hat_elbow` [N*m] became 2.000e100 at t = 0.001 s"),
+            "{message}"
+        );
+        let mut trace = Trace::new([("time", "s"), ("current_reference_shoulder", "A")]);
+        trace.push(vec![0.25, f64::NAN]);
+        let message = check_trace(&trace).expect_err("runaway").to_string();
+        assert!(message.contains("became NaN at t = 0.25 s"), "{message}");
     }
 }
