@@ -44,14 +44,13 @@ impl Divergence {
     }
 }
 
-/// `value` in a short form for messages: plain decimals between 1e-3 and 1e6, else scientific.
+/// `value` in a short form for messages: six significant digits, no trailing zeros, no
+/// negative zero (`0.412`, `3e12`, `-113.513`).
 pub fn short(value: f64) -> String {
-    let magnitude = value.abs();
-    if magnitude == 0.0 || (1e-3..1e6).contains(&magnitude) {
-        let text = format!("{value:.6}");
-        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    if value.is_finite() {
+        plantc_dsl::number::format_significant(value + 0.0, 6)
     } else {
-        format!("{value:.3e}")
+        value.to_string()
     }
 }
 
@@ -103,7 +102,8 @@ mod tests {
         assert!(!Divergence::out_of_range(-2.0, 2.0));
         assert!(Divergence::out_of_range(2e100, f64::INFINITY));
         assert_eq!(short(0.412), "0.412");
-        assert_eq!(short(3e12), "3.000e12");
+        assert_eq!(short(3e12), "3e12");
+        assert_eq!(short(-113.513191), "-113.513");
         assert_eq!(short(0.0), "0");
     }
 }

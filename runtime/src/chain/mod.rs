@@ -6,8 +6,8 @@
 //! [`simulation`]), discrete-time blocks that follow the step conventions of ARCHITECTURE.md
 //! "Discrete-time conventions" exactly ([`lti`], [`observers`], [`position_observer`],
 //! [`model_observer`], [`pid`], [`controller`]), the closed-loop run that records a trace
-//! ([`run`]), the summary figures computed from it ([`metrics`]), and the example models built
-//! in Rust ([`fixtures`]).
+//! ([`run`], with its runaway guard [`watch`]), the summary figures computed from it
+//! ([`metrics`]), and the example models built in Rust ([`fixtures`]).
 //!
 //! Everything here uses dynamically sized nalgebra matrices and builds each block the
 //! straightforward way (assemble the continuous system, discretise it with the matrix
@@ -24,3 +24,4 @@ pub mod plant;
 pub mod position_observer;
 pub mod run;
 pub mod simulation;
+pub mod watch;

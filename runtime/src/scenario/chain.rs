@@ -314,7 +314,9 @@ pub fn run(
     }
     let built = |pid: Option<ir::Pid>| {
         ChainController::new(model, chain, pid).map_err(|error| {
-            ScenarioError::Unsupported(format!("the model's observers cannot be built: {error}"))
+            ScenarioError::Unsupported(format!(
+                "the model's observers and controller cannot be built: {error}"
+            ))
         })
     };
     let run = |plant: ChainPlant, controller: ChainController, law: &mut dyn CommandLaw| {

@@ -296,7 +296,7 @@ mod tests {
         trace.push(vec![0.001, 2e100]);
         let message = check_trace(&trace).expect_err("runaway").to_string();
         assert!(
-            message.contains("`tau_hat_elbow` [N*m] became 2.000e100 at t = 0.001 s"),
+            message.contains("`tau_hat_elbow` [N*m] became 2e100 at t = 0.001 s"),
             "{message}"
         );
         let mut trace = Trace::new([("time", "s"), ("current_reference_shoulder", "A")]);
