@@ -8,6 +8,7 @@ pub mod divergence;
 pub mod friction;
 pub mod integrate;
 pub mod manipulator;
+pub mod metrics;
 pub mod plot;
 pub mod progress;
 pub mod scenario;

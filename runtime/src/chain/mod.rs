@@ -7,7 +7,7 @@
 //! "Discrete-time conventions" exactly ([`lti`], [`observers`], [`position_observer`],
 //! [`model_observer`], [`pid`], [`controller`]), the closed-loop run that records a trace
 //! ([`run`], with its runaway guard [`watch`]), the summary figures computed from it
-//! ([`metrics`]), and the example models built in Rust ([`fixtures`]).
+//! ([`crate::metrics`]), and the example models built in Rust ([`fixtures`]).
 //!
 //! Everything here uses dynamically sized nalgebra matrices and builds each block the
 //! straightforward way (assemble the continuous system, discretise it with the matrix
@@ -16,7 +16,6 @@
 pub mod controller;
 pub mod fixtures;
 pub mod lti;
-pub mod metrics;
 pub mod model_observer;
 pub mod observers;
 pub mod pid;
