@@ -19,7 +19,11 @@
 //! `callback!(<name>, "<file>.plant", [<blocks>]);` for every chain, where `<blocks>` lists the
 //! generated blocks the model has (`disturbance`, `reaction_torque`, `position`, `model`,
 //! `controller`), and `for_each_manipulator_model!(callback)` to
-//! `callback!(<name>, "<file>.plant");` for every manipulator.
+//! `callback!(<name>, "<file>.plant");` for every manipulator, and
+//! `for_each_manipulator_controller_model!(callback)` to
+//! `callback!(<name>, "<file>.plant", [<controllers>]);` for every manipulator with a
+//! generated controller, where `<controllers>` lists `acceleration` (`AccelerationController`)
+//! and `force` (the hybrid `Controller`) as the model has them.
 //!
 //! The robots vendored under `tests/urdf/` are imported with `plantc_urdf` as listed in
 //! [`IMPORTS`] and generated in double precision only, as `plantc_tests::imported::<name>`,
@@ -145,6 +149,7 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
     let mut modules: Vec<String> = Vec::new();
     let mut chain_calls = String::new();
     let mut manipulator_calls = String::new();
+    let mut manipulator_controller_calls = String::new();
     for float in ["f64", "f32"] {
         std::fs::create_dir_all(out_directory.join(float)).map_err(|error| error.to_string())?;
     }
@@ -220,11 +225,28 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
                     blocks.join(", ")
                 );
             }
-            plantc_dsl::ir::Plant::Manipulator(_) => {
+            plantc_dsl::ir::Plant::Manipulator(arm) => {
                 let _ = writeln!(
                     manipulator_calls,
                     "        $callback!({module_name}, \"{file_name}\");"
                 );
+                let controllers: Vec<&str> = [
+                    (
+                        arm.acceleration.is_some() && arm.observers.disturbance.is_some(),
+                        "acceleration",
+                    ),
+                    (arm.force.is_some(), "force"),
+                ]
+                .into_iter()
+                .filter_map(|(present, name)| present.then_some(name))
+                .collect();
+                if !controllers.is_empty() {
+                    let _ = writeln!(
+                        manipulator_controller_calls,
+                        "        $callback!({module_name}, \"{file_name}\", [{}]);",
+                        controllers.join(", ")
+                    );
+                }
             }
         }
         modules.push(module_name);
@@ -269,6 +291,11 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
             "for_each_manipulator_model",
             &manipulator_calls,
             "`$callback!(<module>, \"<file>.plant\");`",
+        ),
+        (
+            "for_each_manipulator_controller_model",
+            &manipulator_controller_calls,
+            "`$callback!(<module>, \"<file>.plant\", [<controllers>]);`",
         ),
     ] {
         let _ = writeln!(

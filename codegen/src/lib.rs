@@ -36,6 +36,7 @@ pub mod chain;
 pub mod derive;
 pub mod discretize;
 pub mod emit;
+pub mod faults;
 pub mod loops;
 pub mod manipulator;
 pub mod realize;

@@ -16,17 +16,24 @@
 //! "Clipped" is tested as `u ∉ [−i_max, i_max]`, which is `i_ref ≠ u` without comparing
 //! floats for equality. Without a current limit there is no clamp and the integrator always
 //! runs; without a disturbance observer the compensation term and `disturbance` are zero.
+//!
+//! Faults (ARCHITECTURE.md "Controllers under faults", bounds in [`crate::faults`]): a
+//! measurement outside `MEASURED_CURRENT_BOUND`, `MOTOR_VELOCITY_BOUND` or
+//! `MOTOR_POSITION_BOUND` (NaN and ±∞ included), or a step that computes a non-finite `u`,
+//! estimate, filter state or integral, leaves the controller exactly as it was and returns the
+//! last valid output with `fault` set; the next valid sample continues as if the faulty one
+//! had never come.
 
 use plantc_dsl::ir::PositionEstimator;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
 use super::design::{ChainDesign, PidDesign};
-use crate::Float;
 use crate::emit::{
     LinearCombination, OperationCount, doc_attributes, float_literal, float_type, human_number,
     ident,
 };
+use crate::{Float, faults};
 
 /// `Measurement` (always emitted for chains).
 pub fn emit_measurement(float: Float) -> TokenStream {
@@ -61,6 +68,8 @@ pub fn emit_controller(
     let mut observer_steps = TokenStream::new();
     let mut output_fields = TokenStream::new();
     let mut output_values = TokenStream::new();
+    let mut finite_checks = TokenStream::new();
+    let mut rest_values = TokenStream::new();
 
     if design.disturbance.is_some() {
         fields.extend(quote!(disturbance_observer: DisturbanceObserver,));
@@ -89,6 +98,8 @@ pub fn emit_controller(
             pub recursive_positions: [#scalar; N_MASSES],
         });
         output_values.extend(quote!(recursive_positions,));
+        finite_checks.extend(quote!(&&Self::all_finite(&recursive_positions)));
+        rest_values.extend(quote!(recursive_positions: [#zero; N_MASSES],));
     }
     if design.model.is_some() {
         fields.extend(quote!(model_observer: ModelObserver,));
@@ -101,6 +112,8 @@ pub fn emit_controller(
             pub model_positions: [#scalar; N_MASSES],
         });
         output_values.extend(quote!(model_positions,));
+        finite_checks.extend(quote!(&&Self::all_finite(&model_positions)));
+        rest_values.extend(quote!(model_positions: [#zero; N_MASSES],));
     }
     let chosen = match pid.estimator {
         PositionEstimator::Recursive => quote!(recursive_positions),
@@ -141,6 +154,14 @@ pub fn emit_controller(
     let command = command.emit(float, &mut count);
 
     let sample_time = float_literal(design.sample_time, float);
+    let current_bound =
+        faults::bound_literal(faults::measured_current_bound(pid.current_limit), float);
+    let velocity_bound = faults::bound_literal(faults::velocity_bound(design.sample_time), float);
+    let position_bound = faults::bound_literal(faults::POSITION_BOUND, float);
+    let position_arrays =
+        usize::from(design.position.is_some()) + usize::from(design.model.is_some());
+    // The range test (two comparisons per slot) and one finiteness test per computed value.
+    count.comparisons += 6 + 5 + position_arrays * design.mass_names.len();
     let saturation = if pid.current_limit.is_finite() {
         let limit = float_literal(pid.current_limit, float);
         let negative_limit = float_literal(-pid.current_limit, float);
@@ -186,6 +207,17 @@ pub fn emit_controller(
         #target_doc
         pub const TARGET_MASS: usize = #target_index;
 
+        /// Largest accepted `|Measurement::current|`, A: twice the current limit (`MAX`, that
+        /// is finiteness only, without a limit). Beyond it the sample is a fault.
+        pub const MEASURED_CURRENT_BOUND: #scalar = #current_bound;
+        /// Largest accepted `|Measurement::motor_velocity|`, rad/s: `π/SAMPLE_TIME`, half a
+        /// turn per sample, beyond which the sampled position aliases. Beyond it the sample is
+        /// a fault.
+        pub const MOTOR_VELOCITY_BOUND: #scalar = #velocity_bound;
+        /// Largest accepted `|Measurement::motor_position|`, rad (10⁶ rad, 159 155 turns).
+        /// Beyond it the sample is a fault.
+        pub const MOTOR_POSITION_BOUND: #scalar = #position_bound;
+
         /// What [`Controller::step`] computes in one control period.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct ControlOutput {
@@ -200,6 +232,25 @@ pub fn emit_controller(
             /// Every mass position in rad from the observer the PID uses, from the rotor outwards.
             pub positions: [#scalar; N_MASSES],
             #output_fields
+            /// True when this sample was rejected: a measurement outside the bounds above (NaN
+            /// and ±∞ included), or a non-finite value computed from it or from the reference.
+            /// The output is then the last valid one (all zero before the first), the
+            /// controller's state did not advance, and the next valid sample continues as if
+            /// this one had never come.
+            pub fault: bool,
+        }
+
+        impl ControlOutput {
+            /// The output held before the first valid sample: zero current, every estimate zero.
+            const AT_REST: Self = Self {
+                current_ref: #zero,
+                saturated: false,
+                disturbance: #zero,
+                reaction_torque: #zero,
+                positions: [#zero; N_MASSES],
+                #rest_values
+                fault: false,
+            };
         }
 
         #doc
@@ -209,6 +260,7 @@ pub fn emit_controller(
             filter_state: #scalar,
             integral: #scalar,
             started: bool,
+            last_output: ControlOutput,
         }
 
         impl #name {
@@ -219,6 +271,7 @@ pub fn emit_controller(
                     filter_state: #zero,
                     integral: #zero,
                     started: false,
+                    last_output: ControlOutput::AT_REST,
                 }
             }
 
@@ -229,8 +282,38 @@ pub fn emit_controller(
 
             /// One control period: takes this sample's measurement and the position reference
             /// of the controlled mass in rad, and returns the current command and the estimates.
+            ///
+            /// A faulty sample (see [`ControlOutput::fault`]) changes nothing and returns the
+            /// last valid output, its command already inside the current limit, with `fault`
+            /// set; no reset is needed afterwards.
             #[inline]
             pub fn step(&mut self, measurement: &Measurement, reference: #scalar) -> ControlOutput {
+                if Self::in_range(measurement) {
+                    let mut next = *self;
+                    if let Some(output) = next.advance(measurement, reference) {
+                        *self = next;
+                        return output;
+                    }
+                }
+                ControlOutput { fault: true, ..self.last_output }
+            }
+
+            /// True when every slot of `measurement` lies inside its bound (false for NaN).
+            fn in_range(measurement: &Measurement) -> bool {
+                (-MEASURED_CURRENT_BOUND..=MEASURED_CURRENT_BOUND).contains(&measurement.current)
+                    && (-MOTOR_VELOCITY_BOUND..=MOTOR_VELOCITY_BOUND).contains(&measurement.motor_velocity)
+                    && (-MOTOR_POSITION_BOUND..=MOTOR_POSITION_BOUND).contains(&measurement.motor_position)
+            }
+
+            /// True when every entry of `values` is finite.
+            fn all_finite(values: &[#scalar; N_MASSES]) -> bool {
+                values.iter().all(|value| value.is_finite())
+            }
+
+            /// The step proper on a copy of the state; `None` when it computed a non-finite
+            /// value, and the caller then discards the copy.
+            #[inline]
+            fn advance(&mut self, measurement: &Measurement, reference: #scalar) -> Option<ControlOutput> {
                 #observer_steps
                 let positions = #chosen;
                 let estimate = positions[#target];
@@ -245,14 +328,25 @@ pub fn emit_controller(
                 #integral
                 let unsaturated = #command;
                 #saturation
-                ControlOutput {
+                let finite = unsaturated.is_finite()
+                    && disturbance.is_finite()
+                    && reaction_torque.is_finite()
+                    && self.filter_state.is_finite()
+                    && self.integral.is_finite()
+                    #finite_checks;
+                if !finite {
+                    return None;
+                }
+                self.last_output = ControlOutput {
                     current_ref,
                     saturated,
                     disturbance,
                     reaction_torque,
                     positions,
                     #output_values
-                }
+                    fault: false,
+                };
+                Some(self.last_output)
             }
         }
 

@@ -14,6 +14,10 @@
 //!
 //! With `τ̂_dis ≈ K_tn I − J_n q̈` each joint then behaves as its nominal inertia following
 //! `q̈_ref`. A joint without a current limit (`I_max = ∞`) is not clamped.
+//!
+//! A measurement outside the bounds of [`super::control::faults`], or a step that computes a
+//! non-finite current before the clamp or estimate, is a fault: the state stays as it was and
+//! the last valid output is returned with `fault` set.
 
 use plantc_dsl::ir::{Joint, Manipulator};
 use proc_macro2::{Literal, TokenStream};
@@ -29,7 +33,8 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
         return TokenStream::new();
     };
     let float_type = float_type(float);
-    let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
+    let zero = float_literal(0.0, float);
+    let unsaturated = arm.joints.iter().enumerate().map(|(index, joint)| {
         let i = Literal::usize_unsuffixed(index);
         let kp = float_literal(gains.kp.get(index).copied().unwrap_or(0.0), float);
         let kv = float_literal(gains.kv.get(index).copied().unwrap_or(0.0), float);
@@ -41,8 +46,9 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
                     + #kp * (reference.position[#i] - measurement.positions[#i]))
                 + disturbance[#i]
         };
-        current_reference(joint, numerator, float)
+        unsaturated_current(joint, numerator, float)
     });
+    let saturated = saturated_currents(arm, float);
     let has_estimator = arm.observers.reaction_torque.is_some();
     let (estimator_field, estimator_new, estimator_step, estimate_field, estimate_value) =
         if has_estimator {
@@ -65,6 +71,27 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
         } else {
             Default::default()
         };
+    let (estimate_rest, estimate_finite) = if has_estimator {
+        (
+            quote! {
+                torque_estimate: TorqueEstimate {
+                    external_torque: [#zero; DOF],
+                    acceleration: [#zero; DOF],
+                },
+            },
+            quote! {
+                && all_finite(&torque_estimate.external_torque)
+                && all_finite(&torque_estimate.acceleration)
+            },
+        )
+    } else {
+        Default::default()
+    };
+    let step = super::control::faults::hold_on_fault(
+        &quote!(JointMeasurement),
+        &quote!(JointReference),
+        &quote!(JointControlOutput),
+    );
     quote! {
         /// Joint-space reference of one sample.
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,6 +112,22 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
             /// Disturbance estimate `τ̂_dis`, N·m (N).
             pub disturbance: [#float_type; DOF],
             #estimate_field
+            /// True when this sample was rejected: a measurement outside `POSITION_BOUND`,
+            /// `VELOCITY_BOUND` or `MEASURED_CURRENT_BOUNDS` (NaN and ±∞ included), or a
+            /// non-finite value computed from it or from the reference. The output is then
+            /// the last valid one (all zero before the first), the state did not advance, and
+            /// the next valid sample continues as if this one had never come.
+            pub fault: bool,
+        }
+
+        impl JointControlOutput {
+            /// The output held before the first valid sample: zero currents and estimates.
+            const AT_REST: Self = Self {
+                current_reference: [#zero; DOF],
+                disturbance: [#zero; DOF],
+                #estimate_rest
+                fault: false,
+            };
         }
 
         /// Joint-space acceleration controller with disturbance compensation:
@@ -93,6 +136,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
         pub struct AccelerationController {
             disturbance_observer: DisturbanceObserver,
             #estimator_field
+            last_output: JointControlOutput,
         }
 
         impl Default for AccelerationController {
@@ -107,6 +151,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
                 AccelerationController {
                     disturbance_observer: DisturbanceObserver::new(),
                     #estimator_new
+                    last_output: JointControlOutput::AT_REST,
                 }
             }
 
@@ -115,12 +160,25 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
                 *self = Self::new();
             }
 
-            /// One control period: the current references for sample `k`.
-            pub fn step(&mut self, measurement: &JointMeasurement, reference: &JointReference) -> JointControlOutput {
+            #step
+
+            /// The step proper on a copy of the state; `None` when it computed a non-finite
+            /// value, and the caller then discards the copy.
+            fn advance(&mut self, measurement: &JointMeasurement, reference: &JointReference) -> Option<JointControlOutput> {
                 let disturbance = self.disturbance_observer.step(&measurement.currents, &measurement.velocities);
                 #estimator_step
-                let current_reference = [#(#currents),*];
-                JointControlOutput { current_reference, disturbance, #estimate_value }
+                let unsaturated: [#float_type; DOF] = [#(#unsaturated),*];
+                let finite = all_finite(&unsaturated) && all_finite(&disturbance) #estimate_finite;
+                if !finite {
+                    return None;
+                }
+                self.last_output = JointControlOutput {
+                    current_reference: #saturated,
+                    disturbance,
+                    #estimate_value
+                    fault: false,
+                };
+                Some(self.last_output)
             }
         }
     }
@@ -143,21 +201,29 @@ pub fn emit_joint_measurement(float: Float) -> TokenStream {
     }
 }
 
-/// `I_ref = clamp(torque / K_tn, ±I_max)` of `joint` for the joint torque `torque` (a sum
-/// without outer parentheses), without the clamp when the motor has no current limit.
-pub fn current_reference(joint: &Joint, torque: TokenStream, float: Float) -> TokenStream {
-    let unsaturated = divided(
+/// `torque / K_tn` of `joint` for the joint torque `torque` (a sum without outer parentheses).
+pub fn unsaturated_current(joint: &Joint, torque: TokenStream, float: Float) -> TokenStream {
+    divided(
         torque,
         joint.motor_or_placeholder().nominal_torque_constant,
         float,
-    );
-    let limit = joint.motor_or_placeholder().current_limit;
-    if limit.is_finite() {
-        let limit = float_literal(limit, float);
-        quote!((#unsaturated).clamp(-#limit, #limit))
-    } else {
-        unsaturated
-    }
+    )
+}
+
+/// The array `[clamp(unsaturated[i], ±I_max,i), …]` of current references from the local
+/// `unsaturated`, without the clamp for a motor that has no current limit.
+pub fn saturated_currents(arm: &Manipulator, float: Float) -> TokenStream {
+    let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
+        let i = Literal::usize_unsuffixed(index);
+        let limit = joint.motor_or_placeholder().current_limit;
+        if limit.is_finite() {
+            let limit = float_literal(limit, float);
+            quote!(unsaturated[#i].clamp(-#limit, #limit))
+        } else {
+            quote!(unsaturated[#i])
+        }
+    });
+    quote!([#(#currents),*])
 }
 
 /// `(numerator) / divisor`, or just `numerator` for a divisor of exactly 1. `numerator` is a

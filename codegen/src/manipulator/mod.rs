@@ -104,6 +104,11 @@ pub fn emit(
         acceleration::emit_joint_measurement(options.float)
     };
     let hybrid_controller = control::emit_controllers(arm, source_map, options)?;
+    let fault_support = if controller.is_empty() && hybrid_controller.is_empty() {
+        TokenStream::new()
+    } else {
+        control::faults::emit_fault_support(arm, model.sample_time, options.float)
+    };
     let sample_time = crate::emit::float_literal(model.sample_time, options.float);
     let sample_time_doc = format!(
         " Control period in seconds ({} s) the observers and controllers were designed for: \
@@ -114,7 +119,7 @@ pub fn emit(
     Ok(quote! {
         #[doc = #sample_time_doc]
         pub const SAMPLE_TIME: #float = #sample_time;
-        #dynamics #observers #measurement #controller #hybrid_controller
+        #dynamics #observers #measurement #controller #hybrid_controller #fault_support
     })
 }
 

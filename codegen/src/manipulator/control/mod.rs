@@ -42,10 +42,16 @@
 //! `q̈_ref`, so the task rows follow `ẍ_ref`; with `τ̂_ext ≈ Jᵀ F_robot` (the model terms are
 //! subtracted inside the estimator's filter) `F̂ ≈ F_robot` on the task rows.
 //!
-//! Should the damped system ever fail to factorise (only for non-finite measurements, since
+//! Should the damped system ever fail to factorise (only for a non-finite Jacobian, since
 //! `G ⪰ λ² 1`), the force estimate and the joint acceleration reference are zero for that
 //! sample and `near_singular` is raised, instead of dividing by zero.
+//!
+//! Faults ([`faults`]): a measurement outside `POSITION_BOUND`, `VELOCITY_BOUND` or
+//! `MEASURED_CURRENT_BOUNDS`, or a step that computes a non-finite current before the clamp,
+//! estimate or reference, leaves every observer as it was and returns the last valid output
+//! with `fault` set; the next valid sample continues as if the faulty one had never come.
 
+pub mod faults;
 pub mod feasibility;
 pub mod linear_algebra;
 #[cfg(test)]
@@ -148,15 +154,21 @@ pub fn emit_controllers(
     let float = options.float;
     let f = float_type(float);
     let zero = float_literal(0.0, float);
-    let currents = arm.joints.iter().enumerate().map(|(index, joint)| {
+    let unsaturated = arm.joints.iter().enumerate().map(|(index, joint)| {
         let i = Literal::usize_unsuffixed(index);
         let demanded = super::acceleration::scaled(
             joint.motor_or_placeholder().nominal_inertia,
             quote!(acceleration_reference[#i]),
             float,
         );
-        super::acceleration::current_reference(joint, quote!(#demanded + disturbance[#i]), float)
+        super::acceleration::unsaturated_current(joint, quote!(#demanded + disturbance[#i]), float)
     });
+    let saturated = super::acceleration::saturated_currents(arm, float);
+    let step = faults::hold_on_fault(
+        &quote!(Measurement),
+        &quote!(Reference),
+        &quote!(ControlOutput),
+    );
     let rows = task_rows(gains);
     let n_rows = Literal::usize_unsuffixed(rows.len());
     let jacobian_rows: Vec<Literal> = rows
@@ -299,6 +311,26 @@ pub fn emit_controllers(
             /// The damped inverse departs strongly from the exact one (`σ_min(J_t) ≤ λ`, a
             /// singularity is near), or the damped system could not be factorised.
             pub near_singular: bool,
+            /// True when this sample was rejected: a measurement outside `POSITION_BOUND`,
+            /// `VELOCITY_BOUND` or `MEASURED_CURRENT_BOUNDS` (NaN and ±∞ included), or a
+            /// non-finite value computed from it or from the reference. The output is then
+            /// the last valid one (all zero before the first), no observer advanced, and the
+            /// next valid sample continues as if this one had never come.
+            pub fault: bool,
+        }
+
+        impl ControlOutput {
+            /// The output held before the first valid sample: zero currents and estimates.
+            const AT_REST: Self = Self {
+                current_reference: [#zero; DOF],
+                disturbance: [#zero; DOF],
+                external_torque: [#zero; DOF],
+                acceleration_estimate: [#zero; DOF],
+                acceleration_reference: [#zero; DOF],
+                force_estimate: [#zero; TASK_ROWS],
+                near_singular: false,
+                fault: false,
+            };
         }
 
         #controller_doc
@@ -308,6 +340,7 @@ pub fn emit_controllers(
         pub struct Controller {
             disturbance_observer: DisturbanceObserver,
             torque_estimator: TorqueEstimator,
+            last_output: ControlOutput,
         }
 
         impl Default for Controller {
@@ -322,6 +355,7 @@ pub fn emit_controllers(
                 Controller {
                     disturbance_observer: DisturbanceObserver::new(),
                     torque_estimator: TorqueEstimator::new(),
+                    last_output: ControlOutput::AT_REST,
                 }
             }
 
@@ -330,9 +364,11 @@ pub fn emit_controllers(
                 *self = Self::new();
             }
 
-            /// One control period: the current references for sample `k` from the measurement
-            /// of sample `k`; then every observer advances to `k + 1`.
-            pub fn step(&mut self, measurement: &Measurement, reference: &Reference) -> ControlOutput {
+            #step
+
+            /// The step proper on a copy of the state; `None` when it computed a non-finite
+            /// value, and the caller then discards the copy.
+            fn advance(&mut self, measurement: &Measurement, reference: &Reference) -> Option<ControlOutput> {
                 let positions = &measurement.positions;
                 let velocities = &measurement.velocities;
                 let currents = &measurement.currents;
@@ -365,16 +401,27 @@ pub fn emit_controllers(
                     ),
                     None => [#zero; DOF],
                 };
-                let current_reference = [#(#currents),*];
-                ControlOutput {
-                    current_reference,
+                let unsaturated: [#f; DOF] = [#(#unsaturated),*];
+                let finite = all_finite(&unsaturated)
+                    && all_finite(&disturbance)
+                    && all_finite(&external_torque)
+                    && all_finite(&acceleration_estimate)
+                    && all_finite(&acceleration_reference)
+                    && all_finite(&force_estimate);
+                if !finite {
+                    return None;
+                }
+                self.last_output = ControlOutput {
+                    current_reference: #saturated,
                     disturbance,
                     external_torque,
                     acceleration_estimate,
                     acceleration_reference,
                     force_estimate,
                     near_singular: near_singular || damped.is_none(),
-                }
+                    fault: false,
+                };
+                Some(self.last_output)
             }
         }
 
