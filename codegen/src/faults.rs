@@ -17,7 +17,9 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use crate::Float;
-use crate::emit::{float_literal, float_type};
+use std::fmt::Write as _;
+
+use crate::emit::{float_literal, float_type, human_number};
 
 /// Largest accepted `|position|`, rad (m).
 pub const POSITION_BOUND: f64 = 1e6;
@@ -49,6 +51,64 @@ pub fn bound_literal(bound: f64, float: Float) -> TokenStream {
     }
 }
 
+/// One row of the README's bound table: the measurement slot, the constant that holds its
+/// bound, and the bound's value in the model, with its unit.
+pub struct BoundRow {
+    /// The slot as the caller writes it, e.g. `` `motor_velocity` ``.
+    pub slot: String,
+    /// The generated constant and how it is derived.
+    pub constant: &'static str,
+    /// The value(s) in this model, e.g. `3141.59 rad/s`.
+    pub value: String,
+}
+
+/// The bound of `bound` in a README: the value with its unit, or "finite" where no bound
+/// applies beyond finiteness.
+pub fn readme_value(bound: f64, unit: &str) -> String {
+    if bound.is_finite() {
+        format!("{} {unit}", human_number(bound))
+    } else {
+        "finite (no current limit)".to_owned()
+    }
+}
+
+/// The generated README's "Faults" section for `controllers` (their `step` functions, e.g.
+/// `` `Controller::step` ``) with the bound table `rows`.
+pub fn readme_section(controllers: &str, rows: &[BoundRow]) -> String {
+    let mut out = format!(
+        "## Faults\n\n\
+         Each controller `step` ({controllers}) checks its measurement before it touches the \
+         controller's state. A sample is a fault when any value is NaN or infinite, or beyond \
+         its bound:\n\n\
+         | measurement | bound | in this model |\n| --- | --- | --- |\n"
+    );
+    for row in rows {
+        let _ = writeln!(out, "| {} | {} | {} |", row.slot, row.constant, row.value);
+    }
+    out.push_str(
+        "\nThe bounds reject only what no working sensor reports: half a turn per sample is \
+         the fastest motion the sampled position can represent without aliasing, 10⁶ rad \
+         (159 155 turns) is beyond the range of multi-turn encoders, and the current loop of a \
+         working drive stays near its command, inside the current limit. A step that computes \
+         a non-finite value from a valid measurement (a NaN or infinite reference, an \
+         overflow) is a fault too.\n\n\
+         On a fault the controller keeps every observer, filter and integrator state exactly \
+         as it was and returns its last valid output with `fault: true`: the current command \
+         is the last valid one, already inside the current limit (zero before the first valid \
+         sample). The next valid sample is processed as if the faulty one had never come; no \
+         `reset` is needed.\n\n\
+         Why the last command and not zero: the common fault is one lost or garbled sensor \
+         frame, which the plant then does not notice (the drive holds its command for one more \
+         period, as a zero-order hold does anyway), whereas a zero command would drop the \
+         disturbance compensation (on an arm, the gravity compensation) for a period and kick \
+         the load. A fault that persists is for the supervisor: `fault` is raised on every \
+         faulty sample, and the application should disable the drive after as many \
+         consecutive faults as it tolerates. The observers used on their own make no such \
+         check.\n\n",
+    );
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,12 +122,12 @@ mod tests {
 
     #[test]
     fn an_unrepresentable_bound_becomes_the_types_maximum() {
-        assert_eq!(bound_literal(6.0, Float::F64).to_string(), "6.0f64");
+        assert_eq!(bound_literal(6.0, Float::F64).to_string(), "6.0_f64");
         assert_eq!(
             bound_literal(f64::INFINITY, Float::F64).to_string(),
             "f64 :: MAX"
         );
         assert_eq!(bound_literal(1e300, Float::F32).to_string(), "f32 :: MAX");
-        assert_eq!(bound_literal(1e300, Float::F64).to_string(), "1e300f64");
+        assert_eq!(bound_literal(1e300, Float::F64).to_string(), "1e300_f64");
     }
 }

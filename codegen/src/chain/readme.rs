@@ -68,9 +68,37 @@ pub fn sections(
          `PositionObserver::step(motor_position, motor_velocity, reaction_torque)`, \
          `ModelObserver::step(motor_position, motor_velocity, reaction_torque)` and \
          `RigidMotionEstimator::step(reaction_torque)` (each present when the model asks for it). \
-         Units: A, rad, rad/s, N*m.\n\n\
-         ## Constants and where they come from\n\n"
+         Units: A, rad, rad/s, N*m.\n\n"
     );
+    if let Some(pid) = &design.pid {
+        out.push_str(&crate::faults::readme_section(
+            "`Controller::step`",
+            &[
+                crate::faults::BoundRow {
+                    slot: "`current`".into(),
+                    constant: "`MEASURED_CURRENT_BOUND` = 2 × the current limit",
+                    value: crate::faults::readme_value(
+                        crate::faults::measured_current_bound(pid.current_limit),
+                        "A",
+                    ),
+                },
+                crate::faults::BoundRow {
+                    slot: "`motor_velocity`".into(),
+                    constant: "`MOTOR_VELOCITY_BOUND` = π / `SAMPLE_TIME`",
+                    value: crate::faults::readme_value(
+                        crate::faults::velocity_bound(design.sample_time),
+                        "rad/s",
+                    ),
+                },
+                crate::faults::BoundRow {
+                    slot: "`motor_position`".into(),
+                    constant: "`MOTOR_POSITION_BOUND` = 10⁶ rad",
+                    value: crate::faults::readme_value(crate::faults::POSITION_BOUND, "rad"),
+                },
+            ],
+        ));
+    }
+    out.push_str("## Constants and where they come from\n\n");
     out.push_str(&provenance(design, chain));
     out.push_str("## Operations per call\n\n");
     for entry in counts {

@@ -15,6 +15,7 @@ use crate::emit::human_number;
 pub fn sections(model: &Model, arm: &Manipulator, crate_name: &str) -> String {
     let mut out = String::new();
     calling(&mut out, model, arm, crate_name);
+    faults(&mut out, model, arm);
     constants(&mut out, model, arm);
     let _ = writeln!(out, "## Operations per call\n");
     for (function, count) in super::operation_counts(arm) {
@@ -84,6 +85,53 @@ fn calling(out: &mut String, model: &Model, arm: &Manipulator, crate_name: &str)
              model asks for it).\n"
         );
     }
+}
+
+/// The "Faults" section, for an arm with a generated controller.
+fn faults(out: &mut String, model: &Model, arm: &Manipulator) {
+    let acceleration = arm.acceleration.is_some() && arm.observers.disturbance.is_some();
+    let controllers = match (acceleration, arm.force.is_some()) {
+        (true, true) => "`AccelerationController::step`, `Controller::step`",
+        (true, false) => "`AccelerationController::step`",
+        (false, true) => "`Controller::step`",
+        (false, false) => return,
+    };
+    let currents: Vec<String> = arm
+        .joints
+        .iter()
+        .map(|joint| {
+            let bound =
+                crate::faults::measured_current_bound(joint.motor_or_placeholder().current_limit);
+            format!(
+                "`{}`: {}",
+                joint.name,
+                crate::faults::readme_value(bound, "A")
+            )
+        })
+        .collect();
+    out.push_str(&crate::faults::readme_section(
+        controllers,
+        &[
+            crate::faults::BoundRow {
+                slot: "`positions[i]`".into(),
+                constant: "`POSITION_BOUND` = 10⁶ rad (m)",
+                value: crate::faults::readme_value(crate::faults::POSITION_BOUND, "rad (m)"),
+            },
+            crate::faults::BoundRow {
+                slot: "`velocities[i]`".into(),
+                constant: "`VELOCITY_BOUND` = π / `SAMPLE_TIME` rad/s (m/s)",
+                value: crate::faults::readme_value(
+                    crate::faults::velocity_bound(model.sample_time),
+                    "rad/s (m/s)",
+                ),
+            },
+            crate::faults::BoundRow {
+                slot: "`currents[i]`".into(),
+                constant: "`MEASURED_CURRENT_BOUNDS[i]` = 2 × joint `i`'s current limit",
+                value: currents.join(", "),
+            },
+        ],
+    ));
 }
 
 fn constants(out: &mut String, model: &Model, arm: &Manipulator) {
