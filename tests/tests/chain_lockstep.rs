@@ -451,6 +451,9 @@ macro_rules! block_lockstep_test {
                     target_reference,
                 );
                 let pid = theirs.pid.expect("runtime PID");
+                // The runtime's reference controller takes every sample; so must the generated
+                // one on these valid inputs (its fault handling is tests/controller_faults.rs).
+                assert!(!ours.fault, "a valid sample was rejected as a fault");
                 saturated_steps += usize::from(ours.saturated);
                 command.push(ours.current_ref, pid.command);
                 torque.push(ours.reaction_torque, theirs.reaction_torque.unwrap_or(0.0));
@@ -506,6 +509,10 @@ macro_rules! block_lockstep_test {
                             motor_velocity: view.measurement.rotor_velocity,
                         };
                         let output = generated.step(&measurement, reference);
+                        assert!(
+                            !output.fault,
+                            "a closed-loop sample was rejected as a fault"
+                        );
                         command_agreement.push(
                             output.current_ref,
                             view.controller.pid.map_or(0.0, |pid| pid.command),

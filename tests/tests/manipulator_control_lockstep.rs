@@ -376,7 +376,7 @@ fn single_precision_controller_tracks_the_double_precision_one() {
 }
 
 #[test]
-fn non_finite_position_raises_the_flag_instead_of_dividing_and_reset_recovers() {
+fn non_finite_position_holds_the_last_output_and_the_next_sample_continues() {
     let (model, source_map) = compile_model(&model_text("two-link-arm.plant"));
     let mut generated = GeneratedController::start(&model, &source_map, Float::F64);
     let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -393,24 +393,13 @@ fn non_finite_position_raises_the_flag_instead_of_dividing_and_reset_recovers() 
     };
     let fresh = regular_step(&mut generated, &[0.4, 1.1]);
     assert!(!fresh.near_singular);
-    // A NaN position makes the Jacobian NaN: the factorisation guard fails, the flag is raised
-    // and the task-space terms are zero, while the joint-space disturbance compensation (which
-    // does not depend on q) keeps the current references finite.
+    // A NaN position is a fault (tests/controller_faults.rs checks the flag of every model):
+    // the output is the last valid one, finite and inside the limits, and no observer moves,
+    // so the next valid sample gives what a controller that never saw the NaN gives.
     let broken = regular_step(&mut generated, &[f64::NAN, 1.1]);
-    assert!(broken.near_singular);
-    assert!(broken.force_estimate.iter().all(|&value| value == 0.0));
-    assert!(
-        broken
-            .acceleration_reference
-            .iter()
-            .all(|&value| value == 0.0)
-    );
-    assert!(
-        broken
-            .current_reference
-            .iter()
-            .all(|value| value.is_finite())
-    );
+    assert_eq!(broken, fresh);
+    let next = regular_step(&mut generated, &[0.401, 1.1]);
     generated.reset();
     assert_eq!(regular_step(&mut generated, &[0.4, 1.1]), fresh);
+    assert_eq!(regular_step(&mut generated, &[0.401, 1.1]), next);
 }
