@@ -115,7 +115,7 @@ mod tests {
 
     #[test]
     fn bounds_follow_their_definitions() {
-        assert!((velocity_bound(1e-3) - 3141.592_653_589_793).abs() < 1e-9);
+        assert!((velocity_bound(1e-3) - 3_141.592_653_589_793).abs() < 1e-9);
         assert_eq!(measured_current_bound(3.0), 6.0);
         assert_eq!(measured_current_bound(f64::INFINITY), f64::INFINITY);
     }

@@ -20,7 +20,8 @@
 //! Faults (ARCHITECTURE.md "Controllers under faults", bounds in [`crate::faults`]): a
 //! measurement outside `MEASURED_CURRENT_BOUND`, `MOTOR_VELOCITY_BOUND` or
 //! `MOTOR_POSITION_BOUND` (NaN and ±∞ included), or a step that computes a non-finite `u`,
-//! estimate, filter state or integral, leaves the controller exactly as it was and returns the
+//! estimate, filter state or integral, leaves the controller exactly as it was (it is saved
+//! before the step and restored) and returns the
 //! last valid output with `fault` set; the next valid sample continues as if the faulty one
 //! had never come.
 
@@ -69,6 +70,7 @@ pub fn emit_controller(
     let mut output_fields = TokenStream::new();
     let mut output_values = TokenStream::new();
     let mut finite_checks = TokenStream::new();
+    let n_masses = design.mass_names.len();
     let mut rest_values = TokenStream::new();
 
     if design.disturbance.is_some() {
@@ -289,11 +291,11 @@ pub fn emit_controller(
             #[inline]
             pub fn step(&mut self, measurement: &Measurement, reference: #scalar) -> ControlOutput {
                 if Self::in_range(measurement) {
-                    let mut next = *self;
-                    if let Some(output) = next.advance(measurement, reference) {
-                        *self = next;
+                    let saved = *self;
+                    if let Some(output) = self.advance(measurement, reference) {
                         return output;
                     }
+                    *self = saved;
                 }
                 ControlOutput { fault: true, ..self.last_output }
             }
@@ -305,13 +307,8 @@ pub fn emit_controller(
                     && (-MOTOR_POSITION_BOUND..=MOTOR_POSITION_BOUND).contains(&measurement.motor_position)
             }
 
-            /// True when every entry of `values` is finite.
-            fn all_finite(values: &[#scalar; N_MASSES]) -> bool {
-                values.iter().all(|value| value.is_finite())
-            }
-
-            /// The step proper on a copy of the state; `None` when it computed a non-finite
-            /// value, and the caller then discards the copy.
+            /// The step proper; `None` when it computed a non-finite value, and the caller
+            /// then restores the state it saved before.
             #[inline]
             fn advance(&mut self, measurement: &Measurement, reference: #scalar) -> Option<ControlOutput> {
                 #observer_steps
@@ -357,4 +354,14 @@ pub fn emit_controller(
         }
     };
     (tokens, count)
+}
+
+/// `&& array[0].is_finite() && …` for every entry of an array of `length`, straight-line.
+fn all_finite(array: TokenStream, length: usize) -> TokenStream {
+    (0..length)
+        .map(|index| {
+            let index = Literal::usize_unsuffixed(index);
+            quote!(&& #array[#index].is_finite())
+        })
+        .collect()
 }

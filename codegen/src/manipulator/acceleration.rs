@@ -162,8 +162,8 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
 
             #step
 
-            /// The step proper on a copy of the state; `None` when it computed a non-finite
-            /// value, and the caller then discards the copy.
+            /// The step proper; `None` when it computed a non-finite value, and the caller
+            /// then restores the state it saved before.
             fn advance(&mut self, measurement: &JointMeasurement, reference: &JointReference) -> Option<JointControlOutput> {
                 let disturbance = self.disturbance_observer.step(&measurement.currents, &measurement.velocities);
                 #estimator_step

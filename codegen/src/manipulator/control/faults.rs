@@ -4,8 +4,8 @@
 //! Out: `MEASURED_CURRENT_BOUNDS`, `VELOCITY_BOUND`, `POSITION_BOUND` and the private
 //! `joint_samples_in_range` and `all_finite`, emitted once per crate when the arm has an
 //! acceleration controller or a hybrid controller. A controller's `step` calls
-//! `joint_samples_in_range` before touching its state and runs the step proper on a copy that
-//! it keeps only when every computed value passed `all_finite` (see
+//! `joint_samples_in_range` before touching its state, saves the state, runs the step proper
+//! and restores the saved state unless every computed value passed `all_finite` (see
 //! [`hold_on_fault`]).
 
 use plantc_dsl::ir::Manipulator;
@@ -72,11 +72,11 @@ pub fn hold_on_fault(
         /// valid sample continues as if it had never come, without a reset.
         pub fn step(&mut self, measurement: &#measurement_type, reference: &#reference_type) -> #output_type {
             if joint_samples_in_range(&measurement.positions, &measurement.velocities, &measurement.currents) {
-                let mut next = *self;
-                if let Some(output) = next.advance(measurement, reference) {
-                    *self = next;
+                let saved = *self;
+                if let Some(output) = self.advance(measurement, reference) {
                     return output;
                 }
+                *self = saved;
             }
             #output_type { fault: true, ..self.last_output }
         }

@@ -366,8 +366,8 @@ pub fn emit_controllers(
 
             #step
 
-            /// The step proper on a copy of the state; `None` when it computed a non-finite
-            /// value, and the caller then discards the copy.
+            /// The step proper; `None` when it computed a non-finite value, and the caller
+            /// then restores the state it saved before.
             fn advance(&mut self, measurement: &Measurement, reference: &Reference) -> Option<ControlOutput> {
                 let positions = &measurement.positions;
                 let velocities = &measurement.velocities;
