@@ -100,7 +100,7 @@ pub fn emit_controller(
             pub recursive_positions: [#scalar; N_MASSES],
         });
         output_values.extend(quote!(recursive_positions,));
-        finite_checks.extend(quote!(&&Self::all_finite(&recursive_positions)));
+        finite_checks.extend(all_finite(quote!(recursive_positions), n_masses));
         rest_values.extend(quote!(recursive_positions: [#zero; N_MASSES],));
     }
     if design.model.is_some() {
@@ -114,7 +114,7 @@ pub fn emit_controller(
             pub model_positions: [#scalar; N_MASSES],
         });
         output_values.extend(quote!(model_positions,));
-        finite_checks.extend(quote!(&&Self::all_finite(&model_positions)));
+        finite_checks.extend(all_finite(quote!(model_positions), n_masses));
         rest_values.extend(quote!(model_positions: [#zero; N_MASSES],));
     }
     let chosen = match pid.estimator {
