@@ -7,11 +7,15 @@
 //! "Controllers under faults"). The bounds are deliberately loose: they reject only what no
 //! sensor of a working drive reports, never a legitimate extreme.
 //!
-//! | slot | accepted when | why |
-//! | --- | --- | --- |
-//! | position | finite, `|θ| ≤ 10⁶` rad (m) | 159 155 turns, beyond the range of multi-turn encoders (2¹⁶ turns ≈ 4.1·10⁵ rad); past it the `f32` resolution of an angle is coarser than 0.06 rad |
-//! | velocity | finite, `|ω| ≤ π/Ts` rad/s (m/s) | half a turn per sample: faster motion aliases in the sampled position, so no plant this controller runs can be moving that fast (30 000 rpm at 1 kHz) |
-//! | current | finite, `|I| ≤ 2 I_max` A | the drive's current loop follows a command inside `±I_max`; twice that is a sensor or drive fault. Without a current limit, only finiteness |
+//! - position: finite and at most 10⁶ rad (m) in magnitude. That is 159 155 turns, beyond the
+//!   range of multi-turn encoders (2¹⁶ turns ≈ 4.1·10⁵ rad); past it the `f32` resolution of
+//!   an angle is coarser than 0.06 rad.
+//! - velocity: finite and at most `π/Ts` rad/s (m/s) in magnitude, half a turn per sample:
+//!   faster motion aliases in the sampled position, so no plant this controller runs can be
+//!   moving that fast (30 000 rpm at 1 kHz).
+//! - current: finite and at most `2 I_max` A in magnitude: the drive's current loop follows a
+//!   command inside `±I_max`, and twice that is a sensor or drive fault. Without a current
+//!   limit, only finiteness.
 
 use proc_macro2::TokenStream;
 use quote::quote;
