@@ -23,7 +23,7 @@ use quote::quote;
 use crate::Float;
 use std::fmt::Write as _;
 
-use crate::emit::{float_literal, float_type, human_number};
+use crate::emit::{float_literal, float_type};
 
 /// Largest accepted `|position|`, rad (m).
 pub const POSITION_BOUND: f64 = 1e6;
@@ -70,7 +70,7 @@ pub struct BoundRow {
 /// applies beyond finiteness.
 pub fn readme_value(bound: f64, unit: &str) -> String {
     if bound.is_finite() {
-        format!("{} {unit}", human_number(bound))
+        format!("{bound:?} {unit}")
     } else {
         "finite (no current limit)".to_owned()
     }

@@ -307,3 +307,65 @@ fn generated_chain_code_has_no_panicking_or_unsafe_operation() {
         }
     }
 }
+
+/// The floating-point literals of generated code, as written (`1.5_f64` → `1.5`).
+fn float_literals(code: &str) -> Vec<String> {
+    let mut literals = Vec::new();
+    for (end, _) in code.match_indices("_f64") {
+        let start = code[..end]
+            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '_' || c == '-'))
+            .map_or(0, |index| index + 1);
+        // A negative literal's sign may belong to a binary minus: compare magnitudes.
+        let literal = code[start..end].trim_start_matches('-').replace('_', "");
+        if literal.contains('.') || literal.contains('e') {
+            literals.push(literal);
+        }
+    }
+    literals
+}
+
+/// The README's promise (its "every constant and where it comes from"): every coefficient the
+/// generated code contains is printed in the README in the same round-trip form.
+#[test]
+fn the_readme_lists_every_coefficient_of_the_code() {
+    let mut checked = 0;
+    for entry in
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../models")).expect("models")
+    {
+        let path = entry.expect("entry").path();
+        if path
+            .extension()
+            .is_none_or(|extension| extension != "plant")
+        {
+            continue;
+        }
+        let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
+        if !matches!(model.plant, Plant::Chain(_)) {
+            continue;
+        }
+        let generated = generate(&model, &source_map, &options("m.plant", Float::F64, false))
+            .expect("generates");
+        let literals = float_literals(&generated.lib_rs);
+        assert!(literals.len() > 20, "{}: {literals:?}", path.display());
+        let missing: Vec<&String> = literals
+            .iter()
+            .filter(|literal| !generated.readme.contains(literal.as_str()))
+            .collect();
+        assert!(
+            missing.is_empty(),
+            "{}: the README does not list {missing:?}",
+            path.display()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 2, "every shipped chain model is checked");
+}
+
+#[test]
+fn float_literals_are_read_as_written() {
+    let code = "let x = 1.5_f64 * y - 2.0e-5_f64; let z = (w * 20.0_f64).clamp(-1.0_f64, 1.0_f64); let n = 3_usize; a_f64";
+    assert_eq!(
+        float_literals(code),
+        ["1.5", "2.0e-5", "20.0", "1.0", "1.0"]
+    );
+}

@@ -177,8 +177,13 @@ fn provenance(design: &ChainDesign, chain: &Chain) -> String {
                     "rad/s",
                 ),
             ],
-            "continuous filter A = -g, B = [g k_t, g^2 J, -g], C = 1, D = [0, -g J, 0] on inputs (current, motor_velocity, friction), discretised; \
-             the friction input is identified_friction_torque(motor_velocity) = viscous*w + coulomb*clamp(w/coulomb_smoothing, -1, 1) + table(w).",
+            &format!(
+                "continuous filter A = -g, B = [g k_t, g^2 J, -g], C = 1, D = [0, -g J, 0] on inputs (current, motor_velocity, friction), discretised; \
+                 the friction input is identified_friction_torque(motor_velocity) = viscous*w + coulomb*clamp(w * {:?} s/rad, -1, 1) + table(w), \
+                 {:?} s/rad = 1/coulomb_smoothing.",
+                1.0 / rtob.friction.coulomb_smoothing_velocity,
+                1.0 / rtob.friction.coulomb_smoothing_velocity,
+            ),
         );
         write_system(&mut out, &rtob.system);
     }
@@ -276,7 +281,17 @@ fn provenance(design: &ChainDesign, chain: &Chain) -> String {
             .map(|value| format!("{value:?}"))
             .collect();
         let gain_line = format!("L = [{}]", entries.join(", "));
-        write_system_with(&mut out, &model_observer.plant, &[gain_line]);
+        // The code folds the correction into the prediction: x⁻ ← Φ x⁻ + (Φ L)·innovation + Γ u.
+        let predictor: Vec<String> = (&model_observer.plant.phi * &model_observer.gain)
+            .iter()
+            .map(|value| format!("{value:?}"))
+            .collect();
+        let predictor_line = format!("Phi L = [{}]", predictor.join(", "));
+        write_system_with(
+            &mut out,
+            &model_observer.plant,
+            &[gain_line, predictor_line],
+        );
     }
     if let (Some(pid), Some(requested)) = (&design.pid, &chain.pid) {
         block(
