@@ -24,7 +24,7 @@
 //!   `ω₁` = 1.5 × the highest (capped at 0.8 × Nyquist), `A` = 20 % of the current limit
 //!   (at most [`RING_MODES_MAX_AMPLITUDE`]). Records the reaction-torque estimate against the
 //!   true coupling-1 torque and both position observers against the true mass positions.
-//! * `free-run`: the identification experiment of the rotor (inertia and friction, paper 1
+//! * `free-run`: the identification experiment of the rotor (inertia and friction, Khalil & Šabanović
 //!   eqs 10–12) with the chain decoupled: velocity plateaus of both signs joined by fast
 //!   ramps, see [`super::chain_experiments`].
 //! * `excitation`: the identification experiment of the couplings (output-error fit): a
@@ -461,7 +461,12 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
         ],
     )];
     let observers = &chain.observers;
-    let current = || Series::truth("current_true", "motor current, true");
+    // Every scenario draws the motor current, with what it is compared with.
+    let current_plot = |with: Option<Series>| {
+        let mut series = vec![Series::truth("current_true", "motor current, true")];
+        series.extend(with);
+        plot("current.png", "Motor current", "current [A]", series)
+    };
     match (name, pid_target) {
         ("free-run", _) => {
             plots.push(plot(
@@ -473,15 +478,10 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                     Series::measured("motor_velocity", "rotor velocity, measured"),
                 ],
             ));
-            plots.push(plot(
-                "current.png",
-                "Motor current",
-                "current [A]",
-                vec![
-                    current(),
-                    Series::measured("current", "motor current, measured"),
-                ],
-            ));
+            plots.push(current_plot(Some(Series::measured(
+                "current",
+                "motor current, measured",
+            ))));
         }
         ("rigid-motion", _) => {
             plots.push(plot(
@@ -498,15 +498,10 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                     ),
                 ],
             ));
-            plots.push(plot(
-                "current.png",
-                "Motor current",
-                "current [A]",
-                vec![
-                    current(),
-                    Series::measured("current", "motor current, measured"),
-                ],
-            ));
+            plots.push(current_plot(Some(Series::measured(
+                "current",
+                "motor current, measured",
+            ))));
         }
         (_, Some(target)) => {
             let mass = &chain.masses[target].name;
@@ -535,15 +530,10 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                 "angle [rad]",
                 series,
             ));
-            plots.push(plot(
-                "current.png",
-                "Motor current",
-                "current [A]",
-                vec![
-                    current(),
-                    Series::reference("current_command", "current command (PID output)"),
-                ],
-            ));
+            plots.push(current_plot(Some(Series::reference(
+                "current_command",
+                "current command (PID output)",
+            ))));
         }
         _ => {
             for (observer, present, words) in [
@@ -578,12 +568,7 @@ fn plots(chain: &ir::Chain, name: &str, pid_target: Option<usize>) -> Vec<PlotSp
                     series,
                 ));
             }
-            plots.push(plot(
-                "current.png",
-                "Motor current",
-                "current [A]",
-                vec![current()],
-            ));
+            plots.push(current_plot(None));
         }
     }
     plots
