@@ -2,7 +2,8 @@
 //!
 //! For each `models/*.plant` (the corpus; `models/fail/` and subdirectories are not included)
 //! the model is compiled with `plantc_dsl`, and `plantc_codegen::generate` emits it in module
-//! mode twice, in double and in single precision, into `OUT_DIR/f64/<name>.rs` and
+//! mode twice, in double and in single precision (with the opt-in `*_batch` functions, which
+//! the differential tests and the dynamics bench call), into `OUT_DIR/f64/<name>.rs` and
 //! `OUT_DIR/f32/<name>.rs`, where `<name>` is the model's name in snake_case. The file
 //! `OUT_DIR/generated_modules.rs` then declares
 //!
@@ -103,6 +104,7 @@ fn import_all(urdf_directory: &Path, out_directory: &Path) -> Result<String, Str
             float: Float::F64,
             module: true,
             model_path: shown.clone(),
+            batch: false,
         };
         let generated = plantc_codegen::generate(&model, &compiled.source_map, &options)
             .map_err(|diagnostics| plantc_dsl::diag::render(&diagnostics, &shown, &text, false))?;
@@ -187,6 +189,8 @@ fn generate_all(models_directory: &Path, out_directory: &Path) -> Result<(), Str
                 float,
                 module: true,
                 model_path: shown.clone(),
+                // The differential tests and the dynamics bench call the batch functions.
+                batch: true,
             };
             match plantc_codegen::generate(&model, &compiled.source_map, &options) {
                 Ok(generated) => {

@@ -6,6 +6,7 @@
 //! fn main() -> Result<(), Box<dyn std::error::Error>> {
 //!     plantc_build::Builder::new()
 //!         .float(plantc_build::Float::F32) // default F64
+//!         .batch(false) // default: no manipulator `*_batch` functions
 //!         .compile(&["models/drive.plant"])?; // writes $OUT_DIR/drive.rs
 //!     Ok(())
 //! }
@@ -34,7 +35,7 @@
 //! prints them, so `fn main() -> Result<(), Box<dyn Error>>` shows them in cargo's output.
 //! Nothing is written unless every model generates.
 //!
-//! The generated text depends only on the model text, the float type and plantc's version:
+//! The generated text depends only on the model text, the options and plantc's version:
 //! the `@generated` header names the model path as given when it is relative and only the file
 //! name when it is absolute, so output is identical on every machine and in every directory.
 //!
@@ -55,11 +56,12 @@ pub use plantc_codegen::Float;
 #[derive(Debug, Clone, Default)]
 pub struct Builder {
     float: Float,
+    batch: bool,
     out_dir: Option<PathBuf>,
 }
 
 impl Builder {
-    /// Double precision, output into `$OUT_DIR`.
+    /// Double precision, no batch functions, output into `$OUT_DIR`.
     pub fn new() -> Self {
         Self::default()
     }
@@ -67,6 +69,15 @@ impl Builder {
     /// The floating-point type of the generated code (default [`Float::F64`]).
     pub fn float(&mut self, float: Float) -> &mut Self {
         self.float = float;
+        self
+    }
+
+    /// Also generates a manipulator's `*_batch` dynamics functions (`LANES` states per call,
+    /// for identification and offline analysis; default `false`). They are the largest items
+    /// of the generated code and multiply its optimised build time; a chain model ignores
+    /// this.
+    pub fn batch(&mut self, batch: bool) -> &mut Self {
+        self.batch = batch;
         self
     }
 
@@ -100,7 +111,7 @@ impl Builder {
         let mut failures = String::new();
         for model in models {
             let path = model.as_ref();
-            match generate_module(path, &path.display().to_string(), self.float) {
+            match generate_module(path, &path.display().to_string(), self.float, self.batch) {
                 Ok(module) => {
                     for line in module.warnings.lines().filter(|line| !line.is_empty()) {
                         println!("cargo::warning={line}");
@@ -148,13 +159,19 @@ pub struct Module {
     pub warnings: String,
 }
 
-/// Reads the model at `path` and generates it in module mode with `float` arithmetic.
+/// Reads the model at `path` and generates it in module mode with `float` arithmetic, with a
+/// manipulator's `*_batch` functions when `batch` is set ([`Builder::batch`]).
 ///
 /// `shown` is the path as the user wrote it: diagnostics name it, and the `@generated`
 /// header names it when it is relative (only its file name when it is absolute). On failure
 /// the [`Error`] holds the rendered diagnostics and a summary line, as `plantc check` prints
 /// them.
-pub fn generate_module(path: &Path, shown: &str, float: Float) -> Result<Module, Error> {
+pub fn generate_module(
+    path: &Path,
+    shown: &str,
+    float: Float,
+    batch: bool,
+) -> Result<Module, Error> {
     let bytes = std::fs::read(path)
         .map_err(|error| Error::new(format!("error: cannot read {shown}: {error}\n")))?;
     let (source, compiled) = plantc_dsl::compile_bytes(&bytes);
@@ -165,6 +182,7 @@ pub fn generate_module(path: &Path, shown: &str, float: Float) -> Result<Module,
         float,
         module: true,
         model_path: header_model_path(Path::new(shown)),
+        batch,
     };
     let generated = plantc_codegen::generate(&model, &compiled.source_map, &options)
         .map_err(|diagnostics| model_error(&diagnostics, shown, &source))?;

@@ -40,6 +40,53 @@ fn files_in(directory: &Path) -> Vec<String> {
 }
 
 #[test]
+fn batch_functions_are_generated_only_when_asked_for() {
+    let project = project(&["two-link-arm.plant"]);
+    let model = project.path().join("models/two-link-arm.plant");
+    let plain = project.path().join("plain");
+    let batched = project.path().join("batched");
+    Builder::new()
+        .out_dir(&plain)
+        .compile(&[&model])
+        .expect("compiles");
+    Builder::new()
+        .batch(true)
+        .out_dir(&batched)
+        .compile(&[&model])
+        .expect("compiles");
+    let plain = std::fs::read_to_string(plain.join("two_link_arm.rs")).expect("written");
+    let batched = std::fs::read_to_string(batched.join("two_link_arm.rs")).expect("written");
+    for function in [
+        "inverse_dynamics",
+        "mass_matrix",
+        "gravity_torque",
+        "tool_jacobian",
+    ] {
+        let scalar = format!("pub fn {function}(");
+        let batch = format!("pub fn {function}_batch(");
+        assert!(
+            plain.contains(&scalar) && batched.contains(&scalar),
+            "{function}"
+        );
+        assert!(
+            !plain.contains(&batch),
+            "{function}_batch without batch(true)"
+        );
+        assert!(
+            batched.contains(&batch),
+            "no {function}_batch with batch(true)"
+        );
+    }
+    assert!(!plain.contains("LANES") && batched.contains("pub const LANES: usize = 4;"));
+    assert_eq!(
+        generate_module(&model, "two-link-arm.plant", Float::F64, true)
+            .expect("generates")
+            .code,
+        batched
+    );
+}
+
+#[test]
 fn compile_writes_one_module_per_model_named_after_the_file_stem() {
     let project = project(&["two-inertia.plant", "two-link-arm.plant"]);
     let out = project.path().join("out");
@@ -63,7 +110,8 @@ fn compile_writes_one_module_per_model_named_after_the_file_stem() {
         !written.contains("#!["),
         "an inner attribute cannot be include!d"
     );
-    let module = generate_module(&models[0], "two-inertia.plant", Float::F32).expect("generates");
+    let module =
+        generate_module(&models[0], "two-inertia.plant", Float::F32, false).expect("generates");
     assert_eq!(module.name, "two_inertia");
     assert_eq!(module.code, written);
     // Whatever the model warns about is rendered and located in it.
@@ -204,7 +252,7 @@ fn warnings_are_rendered_with_their_location() {
         "derivative_bandwidth = 6000 rad/s",
     );
     std::fs::write(&model, &source).expect("write");
-    let module = generate_module(&model, "models/two-inertia.plant", Float::F64)
+    let module = generate_module(&model, "models/two-inertia.plant", Float::F64, false)
         .expect("a warning still generates");
     let line = source[..source.find("6000").expect("edit")].lines().count();
     let edited = module

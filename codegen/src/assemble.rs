@@ -15,7 +15,7 @@ use plantc_dsl::{Diagnostic, SourceMap};
 use quote::quote;
 
 use crate::chain::{self, FunctionOperationCount};
-use crate::derive::{Derived, derive};
+use crate::derive::{Derived, derive, derive_with_batch};
 use crate::emit::{format_items, ident};
 use crate::{EmitOptions, Float};
 
@@ -71,7 +71,7 @@ pub fn generate(
     source_map: &SourceMap,
     options: &EmitOptions,
 ) -> Result<Generated, Vec<Diagnostic>> {
-    let derivation = derive(model, source_map, options.float)?;
+    let derivation = derive_with_batch(model, source_map, options.float, options.batch)?;
     let items = derivation.items();
     let crate_docs = crate_doc_text(model, options);
     let file_tokens = if options.module {
@@ -210,6 +210,7 @@ mod tests {
             float,
             module,
             model_path: "models/three-inertia.plant".into(),
+            batch: false,
         }
     }
 

@@ -54,11 +54,23 @@ impl Derivation {
     }
 }
 
-/// Derives `model` for code of precision `float`; see the module docs.
+/// Derives `model` for code of precision `float`, without a manipulator's opt-in `*_batch`
+/// functions (which change no diagnostic and no operation count); see the module docs.
 pub fn derive(
     model: &Model,
     source_map: &SourceMap,
     float: Float,
+) -> Result<Derivation, Vec<Diagnostic>> {
+    derive_with_batch(model, source_map, float, false)
+}
+
+/// [`derive`], with a manipulator's `*_batch` functions among the items when `batch` is set
+/// ([`crate::EmitOptions::batch`]).
+pub fn derive_with_batch(
+    model: &Model,
+    source_map: &SourceMap,
+    float: Float,
+    batch: bool,
 ) -> Result<Derivation, Vec<Diagnostic>> {
     Ok(match &model.plant {
         Plant::Chain(chain_plant) => {
@@ -79,6 +91,7 @@ pub fn derive(
                 float,
                 module: true,
                 model_path: String::new(),
+                batch,
             };
             let items = crate::manipulator::emit(model, arm, source_map, &options)?;
             Derivation {

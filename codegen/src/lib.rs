@@ -29,6 +29,10 @@ pub struct EmitOptions {
     /// The model path as the user gave it, for the `@generated` header (never made absolute,
     /// so output does not depend on the working directory).
     pub model_path: String,
+    /// Also emit the `*_batch` dynamics functions (`LANES` states per call) of a manipulator,
+    /// for identification and offline analysis. Off by default: they multiply the generated
+    /// crate's build time (see `manipulator::batch`); a chain model ignores it.
+    pub batch: bool,
 }
 
 pub mod assemble;

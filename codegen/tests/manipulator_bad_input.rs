@@ -17,6 +17,7 @@ fn emit(arm: Manipulator) -> Result<proc_macro2::TokenStream, Vec<plantc_dsl::Di
         float: Float::F64,
         module: true,
         model_path: "bad.plant".to_owned(),
+        batch: false,
     };
     emit_items(&model, &SourceMap::default(), &options)
 }

@@ -113,6 +113,7 @@ fn generated_source_of_every_manipulator_model() {
             float: Float::F64,
             module: true,
             model_path: format!("models/{name}.plant"),
+            batch: false,
         };
         let tokens =
             emit_items(&model, &compiled.source_map, &options).expect("the model generates");
@@ -234,7 +235,7 @@ fn derivation_of_every_function_is_fast() {
     ));
     for (name, arm) in arms {
         let start = Instant::now();
-        let tokens = emit_dynamics(&arm, Float::F64);
+        let tokens = emit_dynamics(&arm, Float::F64, true);
         let elapsed = start.elapsed();
         println!(
             "{name}: {} DOF, {elapsed:?}, {} bytes of tokens",

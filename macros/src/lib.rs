@@ -7,6 +7,10 @@
 //! mod single {
 //!     plantc_macros::plant!("models/drive.plant", float = f32);
 //! }
+//! mod offline {
+//!     // A manipulator's `*_batch` functions too (see `plantc_build::Builder::batch`).
+//!     plantc_macros::plant!("models/arm.plant", batch = true);
+//! }
 //! ```
 //!
 //! The expansion is the same items [`plantc_build::Builder`] writes for `include!` (both call
@@ -31,15 +35,16 @@ use std::path::{Path, PathBuf};
 use proc_macro2::{Span, TokenStream};
 use quote::quote;
 use syn::parse::{Parse, ParseStream};
-use syn::{Ident, LitStr, Token};
+use syn::{Ident, LitBool, LitStr, Token};
 
 use plantc_build::Float;
 
 /// Expands to the items plantc generates from a model file; see the crate docs.
 ///
 /// `plant!("path/to/model.plant")` generates in double precision,
-/// `plant!("path/to/model.plant", float = f32)` in single precision. The path is relative to
-/// `CARGO_MANIFEST_DIR`.
+/// `plant!("path/to/model.plant", float = f32)` in single precision, and
+/// `batch = true` adds a manipulator's `*_batch` functions (both options in any order). The
+/// path is relative to `CARGO_MANIFEST_DIR`.
 #[proc_macro]
 pub fn plant(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
     let manifest_directory =
@@ -50,44 +55,71 @@ pub fn plant(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
     }
 }
 
-/// `"<path>"` and an optional `, float = f32 | f64`, with an optional trailing comma.
+/// `"<path>"` and the optional `, float = f32 | f64` and `, batch = true | false`, each at
+/// most once, with an optional trailing comma.
 struct Arguments {
     path: LitStr,
     float: Float,
+    batch: bool,
 }
+
+/// What the options other than the path may be.
+const OPTIONS_HELP: &str = "the options are `float = f32 | f64` and `batch = true | false`";
 
 impl Parse for Arguments {
     fn parse(input: ParseStream<'_>) -> syn::Result<Self> {
         let path: LitStr = input.parse()?;
-        let mut float = Float::F64;
-        if input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
+        let mut float = None;
+        let mut batch = None;
+        while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let key: Ident = input.parse()?;
-            if key != "float" {
-                return Err(syn::Error::new(
-                    key.span(),
-                    format!("unknown option `{key}`; the only option is `float = f32 | f64`"),
-                ));
-            }
             input.parse::<Token![=]>()?;
-            let value: Ident = input.parse()?;
-            float = match value.to_string().as_str() {
-                "f64" => Float::F64,
-                "f32" => Float::F32,
-                other => {
+            let duplicate = match key.to_string().as_str() {
+                "float" => {
+                    let value: Ident = input.parse()?;
+                    let parsed = match value.to_string().as_str() {
+                        "f64" => Float::F64,
+                        "f32" => Float::F32,
+                        other => {
+                            return Err(syn::Error::new(
+                                value.span(),
+                                format!("`float` is `f32` or `f64`, not `{other}`"),
+                            ));
+                        }
+                    };
+                    float.replace(parsed).is_some()
+                }
+                "batch" => {
+                    let value: LitBool = input.parse().map_err(|error| {
+                        syn::Error::new(error.span(), "`batch` is `true` or `false`")
+                    })?;
+                    batch.replace(value.value).is_some()
+                }
+                _ => {
                     return Err(syn::Error::new(
-                        value.span(),
-                        format!("`float` is `f32` or `f64`, not `{other}`"),
+                        key.span(),
+                        format!("unknown option `{key}`; {OPTIONS_HELP}"),
                     ));
                 }
             };
-            input.parse::<Option<Token![,]>>()?;
+            if duplicate {
+                return Err(syn::Error::new(
+                    key.span(),
+                    format!("`{key}` is given twice"),
+                ));
+            }
         }
         if !input.is_empty() {
-            return Err(input.error(
-                "expected `plant!(\"model.plant\")` or `plant!(\"model.plant\", float = f32)`",
-            ));
+            return Err(input.error(format!(
+                "expected `plant!(\"model.plant\")` or `plant!(\"model.plant\", float = f32)`; \
+                 {OPTIONS_HELP}"
+            )));
         }
-        Ok(Arguments { path, float })
+        Ok(Arguments {
+            path,
+            float: float.unwrap_or_default(),
+            batch: batch.unwrap_or_default(),
+        })
     }
 }
 
@@ -102,14 +134,15 @@ fn expand(arguments: &Arguments, manifest_directory: &Path) -> TokenStream {
         ));
     };
     let tracking = quote! { const _: &[u8] = ::core::include_bytes!(#absolute); };
-    let module = match plantc_build::generate_module(&path, &shown, arguments.float) {
-        Ok(module) => module,
-        Err(error) if path.is_file() => {
-            let error = compile_error(&error.to_string());
-            return quote! { #tracking #error };
-        }
-        Err(error) => return compile_error(&error.to_string()),
-    };
+    let module =
+        match plantc_build::generate_module(&path, &shown, arguments.float, arguments.batch) {
+            Ok(module) => module,
+            Err(error) if path.is_file() => {
+                let error = compile_error(&error.to_string());
+                return quote! { #tracking #error };
+            }
+            Err(error) => return compile_error(&error.to_string()),
+        };
     let items: TokenStream = match module.code.parse() {
         Ok(items) => items,
         Err(error) => {
@@ -145,19 +178,28 @@ mod tests {
     }
 
     #[test]
-    fn arguments_are_a_path_and_an_optional_float() {
+    fn arguments_are_a_path_and_optional_float_and_batch() {
         let plain = arguments("\"models/a.plant\"").expect("parses");
         assert_eq!(plain.path.value(), "models/a.plant");
         assert_eq!(plain.float, Float::F64);
         let single = arguments("\"a.plant\", float = f32,").expect("parses");
         assert_eq!(single.float, Float::F32);
         assert_eq!(arguments("\"a.plant\",").expect("parses").float, Float::F64);
+        assert!(!plain.batch);
+        let both = arguments("\"a.plant\", batch = true, float = f32").expect("parses");
+        assert!(both.batch);
+        assert_eq!(both.float, Float::F32);
         for (bad, expected) in [
             (
                 "\"a.plant\", float = f16",
                 "`float` is `f32` or `f64`, not `f16`",
             ),
             ("\"a.plant\", precision = f32", "unknown option `precision`"),
+            ("\"a.plant\", batch = yes", "`batch` is `true` or `false`"),
+            (
+                "\"a.plant\", float = f32, float = f64",
+                "`float` is given twice",
+            ),
             ("\"a.plant\" f32", "expected `plant!(\"model.plant\")`"),
             ("models", "expected string literal"),
         ] {
@@ -191,8 +233,9 @@ mod tests {
             "\"models/two-inertia.plant\", float = f32",
         );
         let path = directory.path().join("models/two-inertia.plant");
-        let module = plantc_build::generate_module(&path, "models/two-inertia.plant", Float::F32)
-            .expect("generates");
+        let module =
+            plantc_build::generate_module(&path, "models/two-inertia.plant", Float::F32, false)
+                .expect("generates");
         let items: TokenStream = module.code.parse().expect("tokenizes");
         let tracking = format!(
             "const _ : & [u8] = :: core :: include_bytes ! ({:?}) ;",

@@ -146,6 +146,7 @@ fn steps(staging: &Path, shown: &Path) -> ExitCode {
             model,
             output: staging.join("crate"),
             float: generate::FloatArg::F64,
+            batch: false,
             module: false,
             force: false,
         },

@@ -1,4 +1,4 @@
-//! `plantc generate MODEL -o DIR [--float f32] [--module] [--force]`.
+//! `plantc generate MODEL -o DIR [--float f32] [--batch] [--module] [--force]`.
 //!
 //! In: a model file. Out: a directory holding a complete crate (`Cargo.toml`, `src/lib.rs`,
 //! `README.md`), or with `--module` an `include!`-able `<model>.rs` and the README.
@@ -33,6 +33,10 @@ pub struct Args {
     /// Floating-point type of the generated code.
     #[arg(long, value_enum, default_value_t = FloatArg::F64)]
     pub float: FloatArg,
+    /// Also emit a manipulator's `*_batch` dynamics functions (`LANES` states per call, for
+    /// identification and offline analysis); they multiply the crate's optimised build time.
+    #[arg(long)]
+    pub batch: bool,
     /// Emit an `include!`-able module file instead of a crate.
     #[arg(long)]
     pub module: bool,
@@ -90,6 +94,7 @@ fn generate_into_directory(args: &Args, loaded: &Loaded, shown: &Path) -> Result
         },
         module: args.module,
         model_path: header_model_path(&args.model),
+        batch: args.batch,
     };
     let generated = match plantc_codegen::generate(model, &loaded.source_map, &options) {
         Ok(generated) => generated,

@@ -1,5 +1,6 @@
 //! The standalone path: `plantc generate` (through the CLI library entry point) writes a crate
-//! that builds on its own with cargo, offline, warning-free, in both precisions; it refuses to
+//! that builds on its own with cargo, offline, warning-free, in both precisions and with
+//! `--batch`; it refuses to
 //! overwrite a directory it did not write; its output is byte-identical across runs.
 
 use std::path::{Path, PathBuf};
@@ -67,6 +68,51 @@ fn generated_crates_build_standalone_without_warnings() {
             String::from_utf8_lossy(&build.stderr)
         );
     }
+}
+
+#[test]
+fn batch_functions_are_emitted_only_with_batch_and_build_without_warnings() {
+    let root = tempfile::tempdir().expect("temp dir");
+    let model =
+        path_text(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/two-link-arm.plant"));
+    let plain = root.path().join("plain");
+    let batched = root.path().join("batched");
+    assert_eq!(
+        plantc(&["generate", &model, "-o", &path_text(&plain)]),
+        ExitCode::SUCCESS
+    );
+    assert_eq!(
+        plantc(&["generate", &model, "-o", &path_text(&batched), "--batch"]),
+        ExitCode::SUCCESS
+    );
+    let plain_lib = std::fs::read_to_string(plain.join("src/lib.rs")).expect("lib.rs");
+    let batched_lib = std::fs::read_to_string(batched.join("src/lib.rs")).expect("lib.rs");
+    assert!(plain_lib.contains("pub fn inverse_dynamics("));
+    assert!(!plain_lib.contains("_batch(") && !plain_lib.contains("LANES"));
+    for function in [
+        "inverse_dynamics",
+        "mass_matrix",
+        "gravity_torque",
+        "tool_jacobian",
+    ] {
+        assert!(
+            batched_lib.contains(&format!("pub fn {function}_batch(")),
+            "--batch emits {function}_batch"
+        );
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let build = Command::new(&cargo)
+        .args(["build", "--offline", "--quiet"])
+        .current_dir(&batched)
+        .env("CARGO_TARGET_DIR", root.path().join("target"))
+        .env("RUSTFLAGS", "-D warnings")
+        .output()
+        .expect("cargo runs");
+    assert!(
+        build.status.success(),
+        "cargo build of the --batch crate failed:\n{}",
+        String::from_utf8_lossy(&build.stderr)
+    );
 }
 
 #[test]

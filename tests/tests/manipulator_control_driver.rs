@@ -66,6 +66,7 @@ pub fn generated_items(model: &Model, source_map: &SourceMap, float: Float) -> S
         float,
         module: true,
         model_path: "model.plant".into(),
+        batch: false,
     };
     let tokens = plantc_codegen::manipulator::emit(model, arm, source_map, &options)
         .unwrap_or_else(|errors| panic!("manipulator emit: {errors:?}"));

@@ -12,7 +12,8 @@
 //! Out: `pub const SAMPLE_TIME`, `pub const DOF`, `mass_matrix`, `coriolis_matrix`, `coriolis_torque`,
 //! `gravity_torque`, `friction_torque`, `inverse_dynamics`, `interactive_torque`, `tool_pose`,
 //! `tool_jacobian`, `tool_jacobian_dot_qd` (names and signatures from the generated dynamics
-//! API), in `f64` or `f32`; when the model asks for them, `DisturbanceObserver`,
+//! API), in `f64` or `f32`; with [`EmitOptions::batch`] also `LANES` and the
+//! [`batch::BATCH_FUNCTIONS`]' `*_batch` variants; when the model asks for them, `DisturbanceObserver`,
 //! `TorqueEstimator` (+ `TorqueEstimate`) and `AccelerationController` (+ `JointMeasurement`,
 //! `JointReference`, `JointControlOutput`). Each function body is allocation-free, loop-free (except the
 //! friction-table bisection) and panic-free: every array index is a constant, except the
@@ -92,7 +93,7 @@ pub fn emit(
         ]);
     }
     let observers = observers::emit_observers(model, arm, source_map, options.float)?;
-    let dynamics = emit_derived(&prepared, arm, &derived, options.float);
+    let dynamics = emit_derived(&prepared, arm, &derived, options.float, options.batch);
     let controller = acceleration::emit_acceleration_controller(arm, options.float);
     let measurement = if controller.is_empty() {
         TokenStream::new()
@@ -114,12 +115,13 @@ pub fn emit(
     })
 }
 
-/// The dynamics items (constant, functions, friction tables) for `arm`, which must satisfy the
-/// IR invariants (see [`emit`] for the checked version).
-pub fn emit_dynamics(arm: &Manipulator, float: Float) -> TokenStream {
+/// The dynamics items (constant, functions, friction tables, and with `batch` the `*_batch`
+/// functions) for `arm`, which must satisfy the IR invariants (see [`emit`] for the checked
+/// version).
+pub fn emit_dynamics(arm: &Manipulator, float: Float, batch: bool) -> TokenStream {
     let prepared = PreparedArm::new(arm);
     let derived = DynamicsFunction::ALL.map(|function| derive(&prepared, function));
-    emit_derived(&prepared, arm, &derived, float)
+    emit_derived(&prepared, arm, &derived, float, batch)
 }
 
 fn emit_derived(
@@ -127,6 +129,7 @@ fn emit_derived(
     arm: &Manipulator,
     derived: &[SymbolicFunction],
     float: Float,
+    batch: bool,
 ) -> TokenStream {
     let dof = Literal::usize_unsuffixed(prepared.dof());
     let needs_sin_cos = derived.iter().any(uses_sin_cos);
@@ -135,14 +138,18 @@ fn emit_derived(
         .map(|function| emit_function(function, float, Evaluation::Scalar));
     let batch_functions: TokenStream = derived
         .iter()
-        .filter(|function| batch::BATCH_FUNCTIONS.contains(&function.function))
+        .filter(|function| batch && batch::BATCH_FUNCTIONS.contains(&function.function))
         .map(|function| emit_function(function, float, Evaluation::Lanes))
         .collect();
-    let lanes = batch::lanes_support(
-        float,
-        uses_identifier(&batch_functions, "splat"),
-        uses_identifier(&batch_functions, "sin_cos"),
-    );
+    let lanes = if batch {
+        batch::lanes_support(
+            float,
+            uses_identifier(&batch_functions, "splat"),
+            uses_identifier(&batch_functions, "sin_cos"),
+        )
+    } else {
+        TokenStream::new()
+    };
     let friction = emit_friction(arm, float);
     let support = if needs_sin_cos {
         trigonometry::sin_cos_support(float)

@@ -23,6 +23,7 @@ pub fn options(path: &str, float: Float, module: bool) -> EmitOptions {
         float,
         module,
         model_path: path.to_owned(),
+        batch: false,
     }
 }
 

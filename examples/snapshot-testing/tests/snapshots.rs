@@ -22,6 +22,7 @@ fn the_builders_module_is_what_generate_module_returns() {
         Path::new("models/drive.plant"),
         "models/drive.plant",
         plantc_build::Float::F32,
+        false,
     )
     .expect("the model generates");
     assert_eq!(module.code, BUILT_MODULE);

@@ -71,7 +71,7 @@
 //!
 //! # Single precision is single precision
 //!
-//! A crate generated with `--float f32` contains no double-precision construct: its tokens
+//! A crate generated with `--float f32` (with or without `--batch`) contains no double-precision construct: its tokens
 //! hold no identifier `f64` (type, cast `as f64`, path such as `core::f64::consts`) and no
 //! float literal without the `_f32` suffix (an unsuffixed literal may be inferred as `f64`).
 //! Without those no expression can have type `f64`, so the crate computes in `f32` from end to
@@ -154,7 +154,7 @@ fn corpus_model_file_names() -> Vec<String> {
     names
 }
 
-fn generate_model(model_file_name: &str, float: Float) -> Generated {
+fn generate_model(model_file_name: &str, float: Float, batch: bool) -> Generated {
     let text = std::fs::read_to_string(workspace_root().join("models").join(model_file_name))
         .unwrap_or_else(|error| panic!("{model_file_name}: {error}"));
     let compiled = plantc_dsl::compile(&text);
@@ -169,6 +169,7 @@ fn generate_model(model_file_name: &str, float: Float) -> Generated {
         float,
         module: false,
         model_path: model_path.clone(),
+        batch,
     };
     plantc_codegen::generate(&model, &compiled.source_map, &options).unwrap_or_else(|errors| {
         panic!(
@@ -183,7 +184,7 @@ fn generate_corpus() -> Vec<GeneratedModel> {
     let mut corpus = Vec::new();
     for model_file_name in corpus_model_file_names() {
         for (float, precision_name) in PRECISIONS {
-            let generated = generate_model(&model_file_name, float);
+            let generated = generate_model(&model_file_name, float, false);
             corpus.push(GeneratedModel {
                 model_file_name: model_file_name.clone(),
                 precision_name,
@@ -262,9 +263,21 @@ fn single_precision_crates_contain_no_double_precision() {
         );
         checked += 1;
     }
+    // The opt-in batch functions too.
+    for model_file_name in corpus_model_file_names() {
+        let generated = generate_model(&model_file_name, Float::F32, true);
+        let problems = source_checks::double_precision_problems(&generated.lib_rs);
+        assert!(
+            problems.is_empty(),
+            "{model_file_name} with batch functions: double precision in a single-precision \
+             crate:\n  {}",
+            problems.join("\n  ")
+        );
+        checked += usize::from(generated.lib_rs.contains("_batch("));
+    }
     assert!(
-        checked >= 2,
-        "the corpus has single-precision crates to check"
+        checked >= 4,
+        "the corpus has single-precision crates, with and without batch functions, to check"
     );
     // The check sees each way double precision can enter.
     for (code, what) in [

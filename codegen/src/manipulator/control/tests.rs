@@ -14,6 +14,7 @@ fn options(float: Float) -> EmitOptions {
         float,
         module: true,
         model_path: "models/two-link-arm.plant".into(),
+        batch: false,
     }
 }
 

@@ -10,6 +10,12 @@
 //! evaluate two or four angles per vector instruction, where a call per joint runs the same
 //! polynomial once per joint in sequence.
 //!
+//! Why no fused multiply-add in the polynomials (or anywhere in generated code): the code is
+//! `no_std`, `unsafe`-free and stable Rust, where `core` has no `f64::mul_add` (it is a `std`
+//! method), `core::f64::math::mul_add` is unstable and the `core::arch` intrinsics need
+//! `unsafe`; rustc never contracts `a * b + c` by itself, so every product is rounded, on
+//! every target alike.
+//!
 //! The maths (the same in both precisions, with other constants):
 //!
 //! ```text
