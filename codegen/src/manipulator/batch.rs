@@ -2,9 +2,9 @@
 //!
 //! Opt-in ([`EmitOptions::batch`](crate::EmitOptions::batch): `plantc generate --batch`,
 //! `plantc_build::Builder::batch`, `plant!(…, batch = true)`): the batch functions are the
-//! largest items of a generated crate and dominate its optimised build (the twelve-joint
-//! model's release build measured 9.2 s without them and 85 s with them), while the firmware
-//! and the controllers only ever call the scalar functions.
+//! largest items of a generated crate and triple its optimised build (the twelve-joint
+//! model's clean release build measured 9.7 CPU seconds without them and 31.3 with them),
+//! while the firmware and the controllers only ever call the scalar functions.
 //!
 //! In: the float type. Out: `pub const LANES` and the private `Lanes` vector type that the
 //! `*_batch` functions compute with ([`BATCH_FUNCTIONS`] lists them). A batch function is the
