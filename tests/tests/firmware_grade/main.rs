@@ -488,7 +488,7 @@ fn the_wrapper_generator_covers_every_public_function_and_refuses_what_it_cannot
 /// claim is reported, prose in doc comments is not code, and timestamps are recognised.
 #[test]
 fn the_source_checks_detect_every_violation_they_claim_to() {
-    let good = generate_model("two-link-arm.plant", Float::F64);
+    let good = generate_model("two-link-arm.plant", Float::F64, false);
     assert_eq!(
         source_checks::firmware_source_problems(&good),
         Vec::<String>::new()
