@@ -194,6 +194,7 @@ fn readme(model: &Model, derived: &Derived, options: &EmitOptions, package_name:
             model,
             arm,
             &crate_name,
+            options.batch,
         )),
         (Plant::Chain(_), Derived::Manipulator(_)) => {}
     }

@@ -89,6 +89,10 @@ fn batch_functions_are_emitted_only_with_batch_and_build_without_warnings() {
     let batched_lib = std::fs::read_to_string(batched.join("src/lib.rs")).expect("lib.rs");
     assert!(plain_lib.contains("pub fn inverse_dynamics("));
     assert!(!plain_lib.contains("_batch(") && !plain_lib.contains("LANES"));
+    let readme =
+        |directory: &Path| std::fs::read_to_string(directory.join("README.md")).expect("README.md");
+    assert!(!readme(&plain).contains("_batch"));
+    assert!(readme(&batched).contains("`inverse_dynamics_batch`"));
     for function in [
         "inverse_dynamics",
         "mass_matrix",

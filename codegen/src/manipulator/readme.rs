@@ -11,10 +11,25 @@ use plantc_dsl::ir::{JointObserver, Manipulator, Model};
 use super::joint_filters::{FilterBank, discrete_bank};
 use crate::emit::human_number;
 
-/// "How to call it", "Constants and where they come from" and "Operations per call".
-pub fn sections(model: &Model, arm: &Manipulator, crate_name: &str) -> String {
+/// "How to call it" (with the `*_batch` functions when `batch`), "Constants and where they
+/// come from" and "Operations per call".
+pub fn sections(model: &Model, arm: &Manipulator, crate_name: &str, batch: bool) -> String {
     let mut out = String::new();
     calling(&mut out, model, arm, crate_name);
+    if batch {
+        let names: Vec<String> = super::batch::BATCH_FUNCTIONS
+            .iter()
+            .map(|function| format!("`{}_batch`", function.name()))
+            .collect();
+        let _ = writeln!(
+            out,
+            "Batch evaluation: {} take and return every number as its `LANES` ({}) lanes, one \
+             state per lane (`q[joint][state]`), and give exactly the scalar function's result \
+             in each lane.\n",
+            names.join(", "),
+            super::batch::LANES
+        );
+    }
     constants(&mut out, model, arm);
     let _ = writeln!(out, "## Operations per call\n");
     for (function, count) in super::operation_counts(arm) {
@@ -235,7 +250,7 @@ mod tests {
         let plantc_dsl::ir::Plant::Manipulator(arm) = &model.plant else {
             panic!("two-link arm is a manipulator");
         };
-        let text = sections(&model, arm, "two_link_arm");
+        let text = sections(&model, arm, "two_link_arm", false);
         // ZOH pole of the 200 rad/s observers at 1 ms, as printed in the generated code.
         let pole = format!("Phi = {:?}", (-200.0_f64 * 1e-3).exp());
         assert_eq!(text.matches(&pole).count(), 4, "{text}");
@@ -244,6 +259,19 @@ mod tests {
         for (function, _) in crate::manipulator::operation_counts(arm) {
             assert!(text.contains(&format!("- `{function}`: ")), "{function}");
         }
-        assert_eq!(text, sections(&model, arm, "two_link_arm"), "deterministic");
+        assert_eq!(
+            text,
+            sections(&model, arm, "two_link_arm", false),
+            "deterministic"
+        );
+        assert!(!text.contains("_batch"));
+        let batched = sections(&model, arm, "two_link_arm", true);
+        for function in crate::manipulator::batch::BATCH_FUNCTIONS {
+            assert!(
+                batched.contains(&format!("`{}_batch`", function.name())),
+                "{}",
+                function.name()
+            );
+        }
     }
 }
