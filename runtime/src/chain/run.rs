@@ -24,6 +24,15 @@
 //!
 //! The measured columns carry the names of the identification log format (`time`, `current`,
 //! `motor_position`, `motor_velocity`), so a trace is a log `plantc identify` reads as it is.
+//!
+//! Runaway guard: every value of every row, and the plant state after the last period, must
+//! be finite and within its limit, else the run stops with a [`Divergence`] naming the block
+//! (mass, coupling, observer, controller), the time and a likely cause. The plant's limits are
+//! [`PLANT_MARGIN`](super::watch::PLANT_MARGIN) × its [`MotionBounds`](super::plant::MotionBounds) over the run's duration (rigorous for the exact
+//! motion, so only a diverging integration or an overflow trips them); an estimate's limit is
+//! [`ESTIMATE_MARGIN`](super::watch::ESTIMATE_MARGIN) × (the bound of what it estimates + a scale: the motor's peak torque
+//! for a torque, the chain's static deflection under it for an angle); commands, references
+//! and measurements must be finite.
 
 use plantc_dsl::ir::{self, Model};
 
@@ -31,10 +40,37 @@ use super::controller::{ChainController, ChainMeasurement, ControllerStep};
 use super::observers::RigidMotionEstimator;
 use super::plant::ChainPlant;
 use super::simulation::{ChainSimulation, IntegratorChoice};
+use super::watch::Watch;
+use crate::divergence::Divergence;
 use crate::friction::friction_torque;
 use crate::integrate::IntegrationError;
 use crate::sensors::{AxisSensors, SensorModel};
 use crate::trace::Trace;
+
+/// Why a chain run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunError {
+    /// A value became non-finite or left its limit.
+    Diverged(Divergence),
+    /// The adaptive integrator gave up (step size or step count).
+    Integrator(IntegrationError),
+    /// The rigid-motion estimator could not be built.
+    Estimator(String),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Diverged(divergence) => divergence.fmt(formatter),
+            RunError::Integrator(error) => {
+                write!(formatter, "the chain plant's integrator: {error}")
+            }
+            RunError::Estimator(error) => write!(formatter, "the rigid-motion estimator: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
 
 /// What a command law sees each period.
 pub struct PeriodView<'a> {
@@ -75,26 +111,22 @@ pub fn run_chain(
     law: &mut dyn CommandLaw,
     periods: usize,
     options: &ChainRunOptions<'_>,
-) -> Result<Trace, IntegrationError> {
+) -> Result<Trace, RunError> {
     let sample_time = model.sample_time;
     let observers = &chain.observers;
     let mut rigid = match observers.reaction_torque {
         Some(_) => {
             let total: f64 = chain.masses.iter().map(|mass| mass.inertia).sum();
-            // A hold that is not finite is a non-finite state before the first period.
             Some(
                 RigidMotionEstimator::new(total, sample_time)
-                    .map_err(|_| IntegrationError::NonFinite { time: 0.0 })?,
+                    .map_err(|error| RunError::Estimator(error.to_string()))?,
             )
         }
         None => None,
     };
-    let trace_columns = columns(chain);
-    let mut trace = Trace::new(
-        trace_columns
-            .iter()
-            .map(|(name, unit)| (name.as_str(), *unit)),
-    );
+    let specs = column_specs(chain);
+    let watch = Watch::new(model, chain, &plant, &specs, periods);
+    let mut trace = Trace::new(specs.iter().map(|spec| (spec.name.as_str(), spec.unit)));
     let mut simulation = ChainSimulation::new(plant, sample_time, options.integrator);
     let mut sensors = AxisSensors::new(options.sensors, sample_time, options.seed, 0);
     let nodes = chain.masses.len() + 1;
@@ -123,7 +155,6 @@ pub fn run_chain(
             },
             reference,
         );
-        let command = if command.is_finite() { command } else { 0.0 };
         let plant = &simulation.plant;
         let flowing = plant.saturate(command);
         let reaction_torque = plant.coupling_torque(state, 0);
@@ -151,8 +182,19 @@ pub fn run_chain(
         if let Some(positions) = &step.model_positions {
             row.extend(positions.iter().copied());
         }
+        watch.row(&specs, &row, time)?;
         trace.push(row);
-        previous_current = simulation.advance(command)?;
+        previous_current = simulation.advance(command).map_err(|error| match error {
+            IntegrationError::NonFinite { .. } => {
+                RunError::Diverged(watch.state(simulation.state(), time + sample_time))
+            }
+            other => RunError::Integrator(other),
+        })?;
+        if period + 1 == periods {
+            watch
+                .state_within_bounds(simulation.state(), time + sample_time)
+                .map_err(RunError::Diverged)?;
+        }
         if let Some(progress) = options.progress
             && period % progress_every == 0
         {
@@ -167,42 +209,98 @@ pub fn run_chain(
 
 /// The trace columns of a run of `chain`, in row order.
 pub fn columns(chain: &ir::Chain) -> Vec<(String, &'static str)> {
-    let mut columns: Vec<(String, &'static str)> = [
-        ("time", "s"),
-        ("reference", "rad"),
-        ("current_command", "A"),
-        ("current_true", "A"),
-        ("current", "A"),
-        ("theta_motor_true", "rad"),
-        ("omega_motor_true", "rad/s"),
-        ("motor_position", "rad"),
-        ("motor_velocity", "rad/s"),
-    ]
-    .iter()
-    .map(|(name, unit)| (name.to_string(), *unit))
-    .collect();
-    for mass in &chain.masses {
-        columns.push((format!("theta_{}_true", mass.name), "rad"));
+    column_specs(chain)
+        .into_iter()
+        .map(|spec| (spec.name, spec.unit))
+        .collect()
+}
+
+/// A trace column: its name, unit and what it holds.
+pub(super) struct ColumnSpec {
+    pub(super) name: String,
+    pub(super) unit: &'static str,
+    pub(super) what: What,
+}
+
+/// What a trace column holds, for its limit and for naming it in an error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum What {
+    Time,
+    Reference,
+    Command,
+    Flowing,
+    Measured,
+    NodeAngle(usize),
+    NodeVelocity(usize),
+    ReactionTorque,
+    Disturbance,
+    RigidAngle,
+    DisturbanceEstimate,
+    ReactionTorqueEstimate,
+    RigidEstimate,
+    RecursiveEstimate(usize),
+    ModelEstimate(usize),
+}
+
+fn column_specs(chain: &ir::Chain) -> Vec<ColumnSpec> {
+    let spec = |name: &str, unit, what| ColumnSpec {
+        name: name.to_owned(),
+        unit,
+        what,
+    };
+    let mut columns = vec![
+        spec("time", "s", What::Time),
+        spec("reference", "rad", What::Reference),
+        spec("current_command", "A", What::Command),
+        spec("current_true", "A", What::Flowing),
+        spec("current", "A", What::Measured),
+        spec("theta_motor_true", "rad", What::NodeAngle(0)),
+        spec("omega_motor_true", "rad/s", What::NodeVelocity(0)),
+        spec("motor_position", "rad", What::Measured),
+        spec("motor_velocity", "rad/s", What::Measured),
+    ];
+    for (index, mass) in chain.masses.iter().enumerate() {
+        columns.push(spec(
+            &format!("theta_{}_true", mass.name),
+            "rad",
+            What::NodeAngle(index + 1),
+        ));
     }
-    columns.push(("tau_reac_true".into(), "N*m"));
-    columns.push(("disturbance_true".into(), "N*m"));
-    columns.push(("theta_rigid_true".into(), "rad"));
+    columns.push(spec("tau_reac_true", "N*m", What::ReactionTorque));
+    columns.push(spec("disturbance_true", "N*m", What::Disturbance));
+    columns.push(spec("theta_rigid_true", "rad", What::RigidAngle));
     let observers = &chain.observers;
     if observers.disturbance.is_some() {
-        columns.push(("disturbance_estimate".into(), "N*m"));
+        columns.push(spec(
+            "disturbance_estimate",
+            "N*m",
+            What::DisturbanceEstimate,
+        ));
     }
     if observers.reaction_torque.is_some() {
-        columns.push(("tau_reac_estimate".into(), "N*m"));
-        columns.push(("theta_rigid_estimate".into(), "rad"));
+        columns.push(spec(
+            "tau_reac_estimate",
+            "N*m",
+            What::ReactionTorqueEstimate,
+        ));
+        columns.push(spec("theta_rigid_estimate", "rad", What::RigidEstimate));
     }
     if observers.position.is_some() {
-        for mass in &chain.masses {
-            columns.push((format!("theta_{}_recursive", mass.name), "rad"));
+        for (index, mass) in chain.masses.iter().enumerate() {
+            columns.push(spec(
+                &format!("theta_{}_recursive", mass.name),
+                "rad",
+                What::RecursiveEstimate(index),
+            ));
         }
     }
     if observers.model.is_some() {
-        for mass in &chain.masses {
-            columns.push((format!("theta_{}_model", mass.name), "rad"));
+        for (index, mass) in chain.masses.iter().enumerate() {
+            columns.push(spec(
+                &format!("theta_{}_model", mass.name),
+                "rad",
+                What::ModelEstimate(index),
+            ));
         }
     }
     columns
