@@ -27,6 +27,7 @@ fn regenerate(model: &Loaded) -> Regenerated {
         float: Float::F64,
         module: false,
         model_path: "identified.plant".into(),
+        batch: false,
     };
     let generated = plantc_codegen::generate(&model.model, &model.source_map, &options)
         .unwrap_or_else(|errors| panic!("the model generates: {errors:?}"));
