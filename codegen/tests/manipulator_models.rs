@@ -153,6 +153,7 @@ fn emitted_file(
         float: Float::F64,
         module: true,
         model_path: format!("models/{name}.plant"),
+        batch: false,
     };
     let tokens = emit_items(model, source_map, &options).expect("the model generates");
     syn::parse2(tokens).expect("emitted tokens form a file")
@@ -300,7 +301,7 @@ fn derivation_of_every_function_is_fast() {
     ));
     for (name, arm) in arms {
         let start = Instant::now();
-        let tokens = emit_dynamics(&arm, Float::F64);
+        let tokens = emit_dynamics(&arm, Float::F64, true);
         let elapsed = start.elapsed();
         println!(
             "{name}: {} DOF, {elapsed:?}, {} bytes of tokens",

@@ -69,6 +69,15 @@
 //! for the wrappers, under its own `#![no_std]`, also proves it calls no floating-point
 //! function `core` lacks (`f64::sin` and friends live in `std`).
 //!
+//! # Single precision is single precision
+//!
+//! A crate generated with `--float f32` (with or without `--batch`) contains no double-precision construct: its tokens
+//! hold no identifier `f64` (type, cast `as f64`, path such as `core::f64::consts`) and no
+//! float literal without the `_f32` suffix (an unsuffixed literal may be inferred as `f64`).
+//! Without those no expression can have type `f64`, so the crate computes in `f32` from end to
+//! end and a single-precision FPU (Cortex-M4F) runs it without software floating point. The
+//! test also shows that the check catches each of those constructs.
+//!
 //! # Deterministic
 //!
 //! Two generations in one process are byte-identical; a second process (this test binary run
@@ -145,7 +154,7 @@ fn corpus_model_file_names() -> Vec<String> {
     names
 }
 
-fn generate_model(model_file_name: &str, float: Float) -> Generated {
+fn generate_model(model_file_name: &str, float: Float, batch: bool) -> Generated {
     let text = std::fs::read_to_string(workspace_root().join("models").join(model_file_name))
         .unwrap_or_else(|error| panic!("{model_file_name}: {error}"));
     let compiled = plantc_dsl::compile(&text);
@@ -160,6 +169,7 @@ fn generate_model(model_file_name: &str, float: Float) -> Generated {
         float,
         module: false,
         model_path: model_path.clone(),
+        batch,
     };
     plantc_codegen::generate(&model, &compiled.source_map, &options).unwrap_or_else(|errors| {
         panic!(
@@ -174,7 +184,7 @@ fn generate_corpus() -> Vec<GeneratedModel> {
     let mut corpus = Vec::new();
     for model_file_name in corpus_model_file_names() {
         for (float, precision_name) in PRECISIONS {
-            let generated = generate_model(&model_file_name, float);
+            let generated = generate_model(&model_file_name, float, false);
             corpus.push(GeneratedModel {
                 model_file_name: model_file_name.clone(),
                 precision_name,
@@ -232,6 +242,75 @@ fn generated_crates_are_no_std_allocation_free_unsafe_free_and_documented() {
             problems.join("\n  ")
         );
     }
+}
+
+/// A single-precision crate holds no double-precision arithmetic: no `f64` type, cast or
+/// path and no float literal that could be inferred as `f64`, so a target with a
+/// single-precision FPU only (Cortex-M4F) runs it without software floating point.
+#[test]
+fn single_precision_crates_contain_no_double_precision() {
+    let mut checked = 0;
+    for entry in corpus()
+        .iter()
+        .filter(|entry| entry.precision_name == "f32")
+    {
+        let problems = source_checks::double_precision_problems(&entry.generated.lib_rs);
+        assert!(
+            problems.is_empty(),
+            "{}: double precision in a single-precision crate:\n  {}",
+            entry.label(),
+            problems.join("\n  ")
+        );
+        checked += 1;
+    }
+    // The opt-in batch functions too.
+    for model_file_name in corpus_model_file_names() {
+        let generated = generate_model(&model_file_name, Float::F32, true);
+        let problems = source_checks::double_precision_problems(&generated.lib_rs);
+        assert!(
+            problems.is_empty(),
+            "{model_file_name} with batch functions: double precision in a single-precision \
+             crate:\n  {}",
+            problems.join("\n  ")
+        );
+        checked += usize::from(generated.lib_rs.contains("_batch("));
+    }
+    assert!(
+        checked >= 4,
+        "the corpus has single-precision crates, with and without batch functions, to check"
+    );
+    // The check sees each way double precision can enter.
+    for (code, what) in [
+        ("fn f(x: f32) -> f32 { (x as f64) as f32 }", "a cast"),
+        (
+            "fn f(x: f32) -> f32 { x * 1.5_f64 as f32 }",
+            "a suffixed literal",
+        ),
+        (
+            "fn f() -> f32 { let half = 0.5; half as f32 }",
+            "an unsuffixed literal",
+        ),
+        (
+            "fn f() -> f32 { let big = 1e3; big as f32 }",
+            "an exponent literal",
+        ),
+        ("fn f() -> f32 { ::core::f64::consts::PI as f32 }", "a path"),
+        (
+            "fn f() -> f32 { 2f64 as f32 }",
+            "an integer-looking literal",
+        ),
+    ] {
+        assert!(
+            !source_checks::double_precision_problems(code).is_empty(),
+            "the check misses {what}: {code}"
+        );
+    }
+    assert!(
+        source_checks::double_precision_problems(
+            "/// 0.5 in a doc, f64 in prose\nfn f(x: f32) -> f32 { x * 0.5_f32 + 2e-3_f32 + (0x7f as f32) }"
+        )
+        .is_empty()
+    );
 }
 
 #[test]
@@ -409,7 +488,7 @@ fn the_wrapper_generator_covers_every_public_function_and_refuses_what_it_cannot
 /// claim is reported, prose in doc comments is not code, and timestamps are recognised.
 #[test]
 fn the_source_checks_detect_every_violation_they_claim_to() {
-    let good = generate_model("two-link-arm.plant", Float::F64);
+    let good = generate_model("two-link-arm.plant", Float::F64, false);
     assert_eq!(
         source_checks::firmware_source_problems(&good),
         Vec::<String>::new()
