@@ -152,7 +152,9 @@ pub const NOT_CONSTANT_VELOCITY: &str = "E0812";
 /// An experiment that does not apply to the model (a manipulator experiment on a chain, an
 /// output-error fit of a chain without couplings to fit).
 pub const EXPERIMENT_NOT_APPLICABLE: &str = "E0813";
-/// The output-error fit did not converge to finite parameters.
+/// A fit that cannot be computed: the output-error fit did not converge to finite
+/// parameters, or a decomposition of the regressors failed (a non-finite entry, or no
+/// convergence within its iteration limit).
 pub const FIT_FAILED: &str = "E0814";
 
 /// An observer or filter bandwidth that the sample time cannot support well.

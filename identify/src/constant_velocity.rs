@@ -37,7 +37,7 @@ use serde_json::json;
 
 use crate::estimate::{Admissible, Estimate, judge_all};
 use crate::log::Log;
-use crate::regression::{FitError, least_squares};
+use crate::regression::{FitError, least_squares, numerical_failure};
 use crate::signal::{ZeroPhase, derivative};
 use crate::{Figure, Findings, Located, Request, columns};
 
@@ -305,6 +305,9 @@ fn fit_joint(
     least_squares(&columns, &data.torque).map_err(|error| {
         let name = &arm.joints[joint_index].name;
         let message = match error {
+            FitError::Numerical(error) => {
+                return vec![numerical_failure(data.logs[0], logs[data.logs[0]].header_span, &error)];
+            }
             FitError::TooFewSamples { samples, parameters } => format!(
                 "{samples} plateau samples of `{name}` cannot determine {parameters} parameters"
             ),

@@ -54,7 +54,7 @@ use crate::chain_motion::{ChainMotion, Group, coupling_groups};
 use crate::estimate::{Admissible, Estimate, judge_all};
 use crate::log::Log;
 use crate::mass_response::MassResponse;
-use crate::regression::{RANK_CONDITION, conditioning, sandwich};
+use crate::regression::{RANK_CONDITION, conditioning, numerical_failure, sandwich};
 use crate::signal::{ZeroPhase, quantum};
 use crate::{Figure, Findings, Located, Request, columns};
 
@@ -229,10 +229,15 @@ impl Problem<'_> {
             normal[(i, j)] / (scale[i] * scale[j])
         });
         let scaled_rhs = DVector::from_fn(nuisance, |i, _| rhs[i] / scale[i]);
-        let solution = scaled
-            .svd(true, true)
-            .solve(&scaled_rhs, 1e-13)
-            .unwrap_or_else(|_| DVector::zeros(nuisance));
+        // A decomposition that fails (a non-finite response) makes the candidate's residual
+        // infinite, as a failed discretisation does.
+        let Ok(solution) =
+            plantc_dsl::numeric::svd(scaled, true, true).map(|svd| svd.solve(&scaled_rhs, 1e-13))
+        else {
+            let length = targets.iter().map(Vec::len).sum();
+            return (vec![f64::INFINITY; length], Vec::new());
+        };
+        let solution = solution.unwrap_or_else(|_| DVector::zeros(nuisance));
         let values: Vec<f64> = (0..nuisance).map(|i| solution[i] / scale[i]).collect();
         let mut residuals = Vec::new();
         for (log, target) in targets.iter().enumerate() {
@@ -440,7 +445,8 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
     let sensitivity: Vec<Vec<f64>> = (0..jacobian.ncols())
         .map(|column| jacobian.column(column).iter().copied().collect())
         .collect();
-    let conditioning = conditioning(&sensitivity);
+    let conditioning = conditioning(&sensitivity)
+        .map_err(|error| vec![numerical_failure(0, logs[0].header_span, &error)])?;
     let silent = sensitivity
         .iter()
         .any(|column| column.iter().all(|v| *v == 0.0));
@@ -485,7 +491,8 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
             .with_help("the rotor must move at the chain's modes: run the excitation multisine (docs/IDENTIFICATION.md)"),
         )]);
     }
-    let (covariance, block_length, reliable) = sandwich(&jacobian, &residuals);
+    let (covariance, block_length, reliable) = sandwich(&jacobian, &residuals)
+        .map_err(|error| vec![numerical_failure(0, logs[0].header_span, &error)])?;
     // Position noise: repeat the fit with as much noise again (module docs).
     let quanta: Vec<Option<f64>> = raw.iter().map(|(_, angle, _)| quantum(angle)).collect();
     let mut shifts: Vec<Vec<f64>> = Vec::new();

@@ -34,7 +34,7 @@ use serde_json::json;
 
 use crate::chain_motion::ChainMotion;
 use crate::estimate::{Admissible, Estimate, judge_all};
-use crate::regression::{FitError, conditioning, least_squares};
+use crate::regression::{FitError, conditioning, least_squares, numerical_failure};
 use crate::signal::ZeroPhase;
 use crate::{Figure, Findings, Located, Request, columns};
 
@@ -244,7 +244,12 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
     // The torque constant: the conditioning with it free.
     let mut free_columns = vec![current_column];
     free_columns.extend(regressors.iter().cloned());
-    let free = conditioning(&free_columns);
+    let free = conditioning(&free_columns).map_err(|error| {
+        let header = logs
+            .first()
+            .map_or(plantc_dsl::Span::new(0, 0), |log| log.header_span);
+        vec![numerical_failure(0, header, &error)]
+    })?;
     let mut parameter_names = vec!["torque_constant".to_owned()];
     parameter_names.extend(described.iter().map(|(paths, ..)| paths[0].clone()));
     let direction: serde_json::Map<String, serde_json::Value> = parameter_names
@@ -349,7 +354,11 @@ fn rank_error(
     described: &[(Vec<String>, f64, &'static str, Admissible)],
     error: FitError,
 ) -> Located {
+    let header = logs
+        .first()
+        .map_or(plantc_dsl::Span::new(0, 0), |log| log.header_span);
     let (message, note) = match error {
+        FitError::Numerical(error) => return numerical_failure(0, header, &error),
         FitError::TooFewSamples {
             samples,
             parameters,
@@ -373,9 +382,6 @@ fn rank_error(
             format!("the regressors' condition number is {condition_number:.3e}"),
         ),
     };
-    let header = logs
-        .first()
-        .map_or(plantc_dsl::Span::new(0, 0), |log| log.header_span);
     Located::log(
         0,
         Diagnostic::error(codes::NOT_IDENTIFIABLE, message, header)

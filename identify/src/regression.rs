@@ -20,8 +20,18 @@
 //! score `x_{t,i} e_t` is still correlated (autocorrelation above [`CORRELATION_FLOOR`],
 //! probed at lags 1, 2, 4, …), at most `N/10`. The same estimator serves the output-error fit,
 //! with the Jacobian of the residuals in place of `X` ([`sandwich`]).
+//!
+//! # Bounded decompositions
+//! Every SVD here is [`plantc_dsl::numeric::svd`], with an iteration cap: a regressor with a
+//! non-finite entry (a derived signal that overflowed) or one that does not converge is a
+//! [`NumericalError`] ([`FitError::Numerical`]), reported as [`numerical_failure`], never a
+//! hang.
 
 use nalgebra::{DMatrix, DVector};
+use plantc_dsl::numeric::{self, NumericalError};
+use plantc_dsl::{Diagnostic, Span, codes};
+
+use crate::Located;
 
 /// Condition number of the scaled regressor beyond which a fit is rank deficient: a direction
 /// in parameter space determined 10⁴ times worse than the best is not determined.
@@ -74,6 +84,30 @@ pub enum FitError {
         /// Parameters affected.
         affected: Vec<usize>,
     },
+    /// A decomposition of the regressors failed (a non-finite entry, or no convergence
+    /// within [`numeric::iteration_limit`]).
+    Numerical(NumericalError),
+}
+
+impl From<NumericalError> for FitError {
+    fn from(error: NumericalError) -> Self {
+        FitError::Numerical(error)
+    }
+}
+
+/// The diagnostic (`E0814`) for a fit whose decomposition failed, located at `span` in log
+/// `log`.
+pub fn numerical_failure(log: usize, span: Span, error: &NumericalError) -> Located {
+    Located::log(
+        log,
+        Diagnostic::error(
+            codes::FIT_FAILED,
+            format!("the fit cannot be computed: {error}"),
+            span,
+        )
+        .with_label("in this log")
+        .with_help("check the log's values: a signal derived from them (a velocity, a filtered current) is out of floating-point range"),
+    )
 }
 
 /// How well a set of regressors determines its coefficients.
@@ -124,13 +158,16 @@ fn conditioning_of(
 }
 
 /// The conditioning of `columns` (module docs), without fitting anything.
-pub fn conditioning(columns: &[Vec<f64>]) -> Conditioning {
+pub fn conditioning(columns: &[Vec<f64>]) -> Result<Conditioning, NumericalError> {
     let samples = columns.iter().map(Vec::len).min().unwrap_or(0);
     let norms = column_norms(columns);
     let scaled = DMatrix::from_fn(samples, columns.len(), |row, column| {
         columns[column][row] / norms[column]
     });
-    conditioning_of(&scaled.svd(false, true), columns.len())
+    Ok(conditioning_of(
+        &numeric::svd(scaled, false, true)?,
+        columns.len(),
+    ))
 }
 
 fn column_norms(columns: &[Vec<f64>]) -> Vec<f64> {
@@ -161,7 +198,7 @@ pub fn least_squares(columns: &[Vec<f64>], target: &[f64]) -> Result<LinearFit, 
     let scaled = DMatrix::from_fn(samples, parameters, |row, column| {
         columns[column].get(row).copied().unwrap_or(0.0) / norms[column]
     });
-    let svd = scaled.clone().svd(true, true);
+    let svd = numeric::svd(scaled.clone(), true, true)?;
     let conditioning = conditioning_of(&svd, parameters);
     if conditioning.condition_number.is_nan() || conditioning.condition_number >= RANK_CONDITION {
         return Err(FitError::RankDeficient {
@@ -178,7 +215,7 @@ pub fn least_squares(columns: &[Vec<f64>], target: &[f64]) -> Result<LinearFit, 
     let coefficients: Vec<f64> = (0..parameters).map(|i| solution[i] / norms[i]).collect();
     let fitted = &scaled * &solution;
     let residuals: Vec<f64> = (0..samples).map(|t| target[t] - fitted[t]).collect();
-    let (scaled_covariance, block_length, reliable) = sandwich(&scaled, &residuals);
+    let (scaled_covariance, block_length, reliable) = sandwich(&scaled, &residuals)?;
     let covariance = DMatrix::from_fn(parameters, parameters, |i, j| {
         scaled_covariance[(i, j)] / (norms[i] * norms[j])
     });
@@ -200,8 +237,12 @@ pub fn least_squares(columns: &[Vec<f64>], target: &[f64]) -> Result<LinearFit, 
 
 /// The sandwich covariance `(DᵀD)⁻¹ S (DᵀD)⁻¹` of parameters whose residuals `residuals`
 /// have the design (or Jacobian) `design` (module docs); also the block length and whether
-/// there were enough blocks.
-pub fn sandwich(design: &DMatrix<f64>, residuals: &[f64]) -> (DMatrix<f64>, usize, bool) {
+/// there were enough blocks. A singular information matrix is inverted by its (bounded)
+/// SVD's pseudo-inverse.
+pub fn sandwich(
+    design: &DMatrix<f64>,
+    residuals: &[f64],
+) -> Result<(DMatrix<f64>, usize, bool), NumericalError> {
     let (samples, parameters) = design.shape();
     let scores = |t: usize, i: usize| design[(t, i)] * residuals[t];
     let mut lag_limit = 0usize;
@@ -225,13 +266,14 @@ pub fn sandwich(design: &DMatrix<f64>, residuals: &[f64]) -> (DMatrix<f64>, usiz
     }
     let correction = samples as f64 / (samples.saturating_sub(parameters)).max(1) as f64;
     let information = design.transpose() * design;
-    let inverse = information
-        .clone()
-        .try_inverse()
-        .or_else(|| information.pseudo_inverse(1e-300).ok())
-        .unwrap_or_else(|| DMatrix::zeros(parameters, parameters));
+    let inverse = match information.clone().try_inverse() {
+        Some(inverse) => inverse,
+        None => numeric::svd(information, true, true)?
+            .pseudo_inverse(1e-300)
+            .unwrap_or_else(|_| DMatrix::zeros(parameters, parameters)),
+    };
     let covariance = &inverse * middle * &inverse * correction;
-    (covariance, block_length, blocks >= MIN_BLOCKS)
+    Ok((covariance, block_length, blocks >= MIN_BLOCKS))
 }
 
 /// The longest lag, probed at 1, 2, 4, …, at which `series` is still correlated above
@@ -334,5 +376,44 @@ mod tests {
             least_squares(&[vec![1.0]], &[1.0]),
             Err(FitError::TooFewSamples { .. })
         ));
+    }
+
+    #[test]
+    fn a_regressor_that_overflowed_is_an_error_not_a_hang() {
+        // nalgebra's own SVD iterates forever on a NaN entry; the bounded one refuses it.
+        let length = 100;
+        let mut a: Vec<f64> = (0..length).map(|k| (k as f64).sin()).collect();
+        a[37] = f64::NAN;
+        let b: Vec<f64> = (0..length).map(|k| (k as f64).cos()).collect();
+        let y = b.clone();
+        let failure = |result: Result<(), FitError>| match result {
+            Err(FitError::Numerical(error)) => error.failure,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            failure(least_squares(&[a.clone(), b.clone()], &y).map(drop)),
+            numeric::Failure::NotFinite
+        );
+        assert_eq!(
+            conditioning(&[a, b])
+                .map(drop)
+                .expect_err("not finite")
+                .failure,
+            numeric::Failure::NotFinite
+        );
+        // A singular information matrix goes through the bounded SVD's pseudo-inverse.
+        let design = DMatrix::from_row_slice(4, 2, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        let (covariance, ..) = sandwich(&design, &[0.1, -0.1, 0.2, -0.2]).expect("pseudo-inverse");
+        assert!(covariance.iter().all(|value| value.is_finite()));
+        let located = numerical_failure(
+            0,
+            Span::new(0, 4),
+            &NumericalError {
+                what: "singular values",
+                size: (100, 2),
+                failure: numeric::Failure::NotFinite,
+            },
+        );
+        assert_eq!(located.diagnostic.code, codes::FIT_FAILED);
     }
 }

@@ -64,7 +64,7 @@ use serde_json::{Value, json};
 use crate::chain_motion::{ChainMotion, coupling_groups};
 use crate::estimate::{Admissible, Estimate, judge_all};
 use crate::log::Log;
-use crate::regression::{FitError, LinearFit, least_squares};
+use crate::regression::{FitError, LinearFit, least_squares, numerical_failure};
 use crate::signal::{ZeroPhase, derivative, shift};
 use crate::{Figure, Findings, Located, Request, columns};
 
@@ -299,6 +299,9 @@ pub fn identify(request: &Request<'_>) -> Result<Findings, Vec<Located>> {
         .collect();
     let not_identifiable = |error: FitError, method: &str| {
         let message = match error {
+            FitError::Numerical(error) => {
+                return vec![numerical_failure(0, logs[0].header_span, &error)];
+            }
             FitError::TooFewSamples { samples, .. } => {
                 format!("{samples} samples are too few for the {method} rigid-motion fit")
             }
