@@ -10,6 +10,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
 mod identify;
+mod model_mutants;
 
 const PLANTC: &str = env!("CARGO_BIN_EXE_plantc");
 
