@@ -72,7 +72,11 @@ fuzz_target!(|bytes: &[u8]| {
                 for spec in &columns {
                     if let Some(channel) = read.channel(&spec.name) {
                         assert_eq!(channel.len(), read.len(), "{}", spec.name);
-                        assert!(channel.iter().all(|value| value.is_finite()), "{}", spec.name);
+                        assert!(
+                            channel.iter().all(|value| value.is_finite()),
+                            "{}",
+                            spec.name
+                        );
                     }
                 }
                 for span in read.row_spans.iter().chain([&read.header_span]) {

@@ -13,7 +13,8 @@ use plantc_fuzz::assert_located;
 use plantc_urdf::Options;
 
 fuzz_target!(|bytes: &[u8]| {
-    let (text, imported) = plantc_urdf::import_bytes(bytes, "fuzz.urdf", &Options::default(), "fuzz");
+    let (text, imported) =
+        plantc_urdf::import_bytes(bytes, "fuzz.urdf", &Options::default(), "fuzz");
     assert_eq!(
         imported.model.is_some(),
         !plantc_dsl::diag::has_errors(&imported.diagnostics),
@@ -23,6 +24,10 @@ fuzz_target!(|bytes: &[u8]| {
     assert_located(&imported.diagnostics, &text);
     if let Some(model) = &imported.model {
         let compiled = plantc_dsl::compile(model);
-        assert!(compiled.model.is_some(), "{:?}\n{model}", compiled.diagnostics);
+        assert!(
+            compiled.model.is_some(),
+            "{:?}\n{model}",
+            compiled.diagnostics
+        );
     }
 });
