@@ -285,17 +285,17 @@ fn header_cell(cell: &Cell<'_>) -> HeaderCell {
         let name = text[..open].trim().to_owned();
         let unit_text = &text[open + 1..text.len() - 1];
         let leading = unit_text.len() - unit_text.trim_start().len();
-        // The span is exact for unquoted cells; for a quoted one it points at the cell.
-        let unit_start = if cell.span.end - cell.span.start == text.len() {
-            cell.span.start + open + 1 + leading
-        } else {
-            cell.span.start
-        };
         let unit = unit_text.trim().to_owned();
-        let end = unit_start + unit.len();
+        // The span is exact for unquoted cells; for a quoted one it is the whole cell.
+        let unit_span = if cell.span.end - cell.span.start == text.len() {
+            let unit_start = cell.span.start + open + 1 + leading;
+            Span::new(unit_start, unit_start + unit.len())
+        } else {
+            cell.span
+        };
         HeaderCell {
             name,
-            unit: Some((unit, Span::new(unit_start, end.min(cell.span.end)))),
+            unit: Some((unit, unit_span)),
             span: cell.span,
         }
     } else {
@@ -347,14 +347,25 @@ impl Collector {
     }
 }
 
-/// The SI scale of the unit `text` for `spec`, or the diagnostic (spans shifted to `span`).
+/// The SI scale of the unit `text` for `spec`, or the diagnostic: its spans shifted into
+/// `span` when `span` holds exactly `text`, else `span` itself (a quoted cell, or `count`
+/// replaced by a unit of another length, where offsets into the parsed text are not offsets
+/// into the log).
 fn unit_scale(text: &str, span: Span, spec: &ColumnSpec) -> Result<f64, Diagnostic> {
+    let has_count = text
+        .split(|c: char| !c.is_ascii_alphabetic())
+        .any(|word| word == "count");
+    let exact = !has_count && span.end - span.start == text.len();
     let located = |diagnostic: Diagnostic| {
         let shift = |inner: Span| {
-            Span::new(
-                (span.start + inner.start).min(span.end),
-                (span.start + inner.end).min(span.end),
-            )
+            if exact {
+                Span::new(
+                    (span.start + inner.start).min(span.end),
+                    (span.start + inner.end).min(span.end),
+                )
+            } else {
+                span
+            }
         };
         let mut diagnostic = diagnostic;
         diagnostic.code = codes::LOG_BAD_UNIT;
@@ -366,9 +377,6 @@ fn unit_scale(text: &str, span: Span, spec: &ColumnSpec) -> Result<f64, Diagnost
     };
     // `count` is one count of the model's encoder: evaluate the unit with `rad` (or `m`) in
     // its place and scale by the count's size.
-    let has_count = text
-        .split(|c: char| !c.is_ascii_alphabetic())
-        .any(|word| word == "count");
     let (parsed_text, count_scale) = if has_count {
         let Some(counts) = spec.encoder_counts.filter(|counts| *counts > 0.0) else {
             return Err(Diagnostic::error(
@@ -874,6 +882,40 @@ mod tests {
                 experiment: "free-run",
             },
         )
+    }
+
+    #[test]
+    fn a_bad_unit_is_located_on_character_boundaries_of_the_header() {
+        // Found by the `log` fuzz target: offsets into `rad/Ωs` (the unit with `count`
+        // replaced) were shifted into `count/Ωs`, and a quoted cell's unit was located by
+        // its length from the cell's opening quote; both split the `Ω`.
+        let mapped = [("current".to_owned(), "ΩI".to_owned())];
+        for (header, mapping) in [
+            ("time,current,motor_position [count/Ωs]", &[][..]),
+            (
+                "time,current,motor_position,motor_velocity [count/Ω]",
+                &[][..],
+            ),
+            ("time,\"ΩI [ms]\",motor_position", &mapped[..]),
+            ("time,\"current [Ωs]\",motor_position", &[][..]),
+        ] {
+            let text = format!("{header}\n0,1,0\n0.001,1,0\n0.002,1,0\n");
+            let diagnostics = read_text(&text, mapping).expect_err("a bad unit");
+            assert!(
+                diagnostics.iter().any(|d| d.code == codes::LOG_BAD_UNIT),
+                "{header}: {diagnostics:?}"
+            );
+            for diagnostic in &diagnostics {
+                for label in std::iter::once(&diagnostic.primary).chain(&diagnostic.secondary) {
+                    let span = label.span;
+                    assert!(span.end <= header.len(), "{header}: {span:?}");
+                    assert!(
+                        text.is_char_boundary(span.start) && text.is_char_boundary(span.end),
+                        "{header}: {span:?} splits a character"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
