@@ -21,9 +21,10 @@ use super::{PLANTC, assert_no_panic, text};
 
 /// Mutants per model.
 const MUTANTS_PER_MODEL: usize = 30;
-/// Longest a single call may take before it counts as a hang (a debug build; the slowest
-/// valid model derives in well under a second).
-const CALL_LIMIT: Duration = Duration::from_secs(30);
+/// Longest a single call may take before it counts as a hang. The slowest model,
+/// `models/scaling/twelve-dof-synthetic.plant`, generates in about 2 s of CPU in a debug
+/// build; the margin is for a machine loaded by parallel tests.
+const CALL_LIMIT: Duration = Duration::from_secs(60);
 
 /// Numbers a mutation writes in place of a number.
 const EXTREME_NUMBERS: &[&str] = &[
@@ -490,6 +491,9 @@ fn mutants() -> Vec<Mutant> {
 #[test]
 fn mutants_of_every_model_never_panic_hang_or_reject_without_a_location() {
     let scratch = tempfile::tempdir().expect("temporary directory");
+    // A mutant that fails stays here, under the name its failure message gives.
+    let kept = Path::new(env!("CARGO_TARGET_TMPDIR")).join("model-mutants");
+    std::fs::create_dir_all(&kept).expect("mutant directory");
     let models = valid_models();
     assert!(models.len() >= 6, "{models:?}");
     let mutants = mutants();
@@ -501,9 +505,10 @@ fn mutants_of_every_model_never_panic_hang_or_reject_without_a_location() {
     let accepted = std::sync::atomic::AtomicUsize::new(0);
     in_parallel(mutants.len(), scratch.path(), |index, output| {
         let mutant = &mutants[index];
-        let path = scratch.path().join(&mutant.file);
+        let path = kept.join(&mutant.file);
         std::fs::write(&path, &mutant.bytes).expect("writes the mutant");
-        if exercise(&path, output, &mutant.label) {
+        let label = format!("{} at {}", mutant.label, path.display());
+        if exercise(&path, output, &label) {
             accepted.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         std::fs::remove_file(&path).expect("removes the mutant");
