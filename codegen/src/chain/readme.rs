@@ -68,9 +68,37 @@ pub fn sections(
          `PositionObserver::step(motor_position, motor_velocity, reaction_torque)`, \
          `ModelObserver::step(motor_position, motor_velocity, reaction_torque)` and \
          `RigidMotionEstimator::step(reaction_torque)` (each present when the model asks for it). \
-         Units: A, rad, rad/s, N*m.\n\n\
-         ## Constants and where they come from\n\n"
+         Units: A, rad, rad/s, N*m.\n\n"
     );
+    if let Some(pid) = &design.pid {
+        out.push_str(&crate::faults::readme_section(
+            "`Controller::step`",
+            &[
+                crate::faults::BoundRow {
+                    slot: "`current`".into(),
+                    constant: "`MEASURED_CURRENT_BOUND` = 2 × the current limit",
+                    value: crate::faults::readme_value(
+                        crate::faults::measured_current_bound(pid.current_limit),
+                        "A",
+                    ),
+                },
+                crate::faults::BoundRow {
+                    slot: "`motor_velocity`".into(),
+                    constant: "`MOTOR_VELOCITY_BOUND` = π / `SAMPLE_TIME`",
+                    value: crate::faults::readme_value(
+                        crate::faults::velocity_bound(design.sample_time),
+                        "rad/s",
+                    ),
+                },
+                crate::faults::BoundRow {
+                    slot: "`motor_position`".into(),
+                    constant: "`MOTOR_POSITION_BOUND` = 10⁶ rad",
+                    value: crate::faults::readme_value(crate::faults::POSITION_BOUND, "rad"),
+                },
+            ],
+        ));
+    }
+    out.push_str("## Constants and where they come from\n\n");
     out.push_str(&provenance(design, chain));
     out.push_str("## Operations per call\n\n");
     for entry in counts {
@@ -149,8 +177,13 @@ fn provenance(design: &ChainDesign, chain: &Chain) -> String {
                     "rad/s",
                 ),
             ],
-            "continuous filter A = -g, B = [g k_t, g^2 J, -g], C = 1, D = [0, -g J, 0] on inputs (current, motor_velocity, friction), discretised; \
-             the friction input is identified_friction_torque(motor_velocity) = viscous*w + coulomb*clamp(w/coulomb_smoothing, -1, 1) + table(w).",
+            &format!(
+                "continuous filter A = -g, B = [g k_t, g^2 J, -g], C = 1, D = [0, -g J, 0] on inputs (current, motor_velocity, friction), discretised; \
+                 the friction input is identified_friction_torque(motor_velocity) = viscous*w + coulomb*clamp(w * {:?} s/rad, -1, 1) + table(w), \
+                 {:?} s/rad = 1/coulomb_smoothing.",
+                1.0 / rtob.friction.coulomb_smoothing_velocity,
+                1.0 / rtob.friction.coulomb_smoothing_velocity,
+            ),
         );
         write_system(&mut out, &rtob.system);
     }
@@ -248,7 +281,17 @@ fn provenance(design: &ChainDesign, chain: &Chain) -> String {
             .map(|value| format!("{value:?}"))
             .collect();
         let gain_line = format!("L = [{}]", entries.join(", "));
-        write_system_with(&mut out, &model_observer.plant, &[gain_line]);
+        // The code folds the correction into the prediction: x⁻ ← Φ x⁻ + (Φ L)·innovation + Γ u.
+        let predictor: Vec<String> = (&model_observer.plant.phi * &model_observer.gain)
+            .iter()
+            .map(|value| format!("{value:?}"))
+            .collect();
+        let predictor_line = format!("Phi L = [{}]", predictor.join(", "));
+        write_system_with(
+            &mut out,
+            &model_observer.plant,
+            &[gain_line, predictor_line],
+        );
     }
     if let (Some(pid), Some(requested)) = (&design.pid, &chain.pid) {
         block(
