@@ -49,7 +49,9 @@ pub fn run(args: &Args) -> ExitCode {
     let derived = derived(&loaded);
     let report = sections(&loaded, derived.as_ref());
     if args.json {
-        match serde_json::to_string_pretty(&Value::Object(report)) {
+        let mut report = Value::Object(report);
+        super::output::tidy_numbers(&mut report);
+        match serde_json::to_string_pretty(&report) {
             Ok(text) => crate::outln!("{text}"),
             Err(error) => {
                 crate::errln!("error: cannot format the report as JSON: {error}");
@@ -326,7 +328,14 @@ fn chain_text(chain: &ir::Chain, report: &Map<String, Value>, out: &mut String) 
         .zip(&modes.shapes)
         .enumerate()
     {
-        let shape_text: Vec<String> = shape.iter().map(|value| format!("{value:+.4}")).collect();
+        let shape_text: Vec<String> = shape
+            .iter()
+            .map(|value| {
+                // A component that rounds to zero prints as `+0.0000`, never `-0.0000`.
+                let rounded = (value * 1e4).round() / 1e4 + 0.0;
+                format!("{rounded:+.4}")
+            })
+            .collect();
         let _ = writeln!(
             out,
             "  {index}  {:>12} rad/s  {:>12} Hz   shape [{}]",
@@ -373,9 +382,10 @@ fn manipulator_text(manipulator: &ir::Manipulator, out: &mut String) {
     let _ = writeln!(out, "  tool on link {tool_link}");
 }
 
-/// Six significant digits, without trailing zeros.
+/// Six significant digits, without trailing zeros; a negative zero is `0`.
 fn format_number(value: f64) -> String {
-    plantc_dsl::number::format_significant(value, 6)
+    // `-0.0 + 0.0` is `+0.0`; every other value is unchanged.
+    plantc_dsl::number::format_significant(value + 0.0, 6)
 }
 
 #[cfg(test)]
@@ -481,5 +491,31 @@ mod tests {
         assert_eq!(format_number(2.09e-5), "2.09e-5");
         assert_eq!(format_number(0.001), "0.001");
         assert_eq!(format_number(1000.0), "1000");
+        assert_eq!(format_number(-0.0), "0");
+    }
+
+    #[test]
+    fn the_printed_reports_have_no_negative_zero_and_whole_numbers_as_integers() {
+        // The arm's joint origins have pitch −0 after the rotation is decomposed.
+        let report = report("two-link-arm.plant");
+        assert_eq!(
+            report["parameters"]["joint.elbow.origin.pitch"].as_f64(),
+            Some(-0.0)
+        );
+        let mut printed = Value::Object(report);
+        super::super::output::tidy_numbers(&mut printed);
+        let text = serde_json::to_string_pretty(&printed).expect("json");
+        assert!(!text.contains("-0.0,") && !text.contains(": -0,"), "{text}");
+        assert!(text.contains("\"joint.elbow.origin.pitch\": 0,"), "{text}");
+        assert!(text.contains("\"controller.force.kp\": 400,"), "{text}");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two-link-arm.plant");
+        let loaded = super::super::load::load(&path).expect("loads");
+        let text = text_report(&loaded, &sections(&loaded, None), None);
+        assert!(
+            !text
+                .split_whitespace()
+                .any(|word| word == "-0" || word.starts_with("-0.0000")),
+            "{text}"
+        );
     }
 }

@@ -11,6 +11,7 @@ use std::time::Duration;
 
 mod identify;
 mod model_mutants;
+mod simulate;
 
 const PLANTC: &str = env!("CARGO_BIN_EXE_plantc");
 

@@ -23,6 +23,24 @@ pub struct ScenarioInfo {
     pub duration: f64,
 }
 
+/// `name` as a `&'static str`, stored once per distinct name: the scenario names of a chain
+/// are made from its masses' names (`pid-load`), and a process loads a handful of models.
+pub(crate) fn intern(name: String) -> &'static str {
+    use std::collections::BTreeSet;
+    use std::sync::{Mutex, OnceLock};
+    static NAMES: OnceLock<Mutex<BTreeSet<&'static str>>> = OnceLock::new();
+    let mut names = NAMES
+        .get_or_init(|| Mutex::new(BTreeSet::new()))
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(known) = names.get(name.as_str()) {
+        return known;
+    }
+    let name: &'static str = Box::leak(name.into_boxed_str());
+    names.insert(name);
+    name
+}
+
 /// Options of one run.
 pub struct RunOptions<'a> {
     /// Simulated duration, s; the scenario's default when `None`.
@@ -165,6 +183,37 @@ pub fn list(model: &Model) -> Vec<ScenarioInfo> {
     }
 }
 
+/// Checks that `model` can run scenario `name` (it exists for this kind of plant and the model
+/// has every observer, controller, joint and force sensor it needs), without running it.
+///
+/// Errors: [`ScenarioError::Unknown`] with the names the model can run, or
+/// [`ScenarioError::Unsupported`] saying what is missing and what the model can run.
+pub fn validate(model: &Model, name: &str) -> Result<(), ScenarioError> {
+    match &model.plant {
+        Plant::Chain(chain) => chain::validate(chain, name),
+        Plant::Manipulator(_) => {
+            let runnable: Vec<&'static str> = list(model).iter().map(|info| info.name).collect();
+            if runnable.contains(&name) {
+                Ok(())
+            } else if crate::manipulator::scenarios::list()
+                .iter()
+                .any(|info| info.name == name)
+            {
+                Err(ScenarioError::Unsupported(format!(
+                    "scenario `{name}` needs a joint, observer or controller this model does not \
+                     have; it can run: {}",
+                    runnable.join(", ")
+                )))
+            } else {
+                Err(ScenarioError::Unknown {
+                    name: name.to_owned(),
+                    known: runnable,
+                })
+            }
+        }
+    }
+}
+
 /// Runs scenario `name` on `model`.
 pub fn run(model: &Model, name: &str, options: &RunOptions<'_>) -> Result<Outcome, ScenarioError> {
     run_against(model, model, name, options)
@@ -189,7 +238,7 @@ pub fn run_against(
             difference.message
         )));
     }
-    match (&model.plant, &truth.plant) {
+    let outcome = match (&model.plant, &truth.plant) {
         (Plant::Chain(chain), Plant::Chain(true_chain)) => {
             chain::run(model, chain, true_chain, name, options)
         }
@@ -199,5 +248,60 @@ pub fn run_against(
         _ => Err(ScenarioError::Unsupported(
             "the truth is another kind of plant".into(),
         )),
+    }?;
+    check_trace(&outcome.trace)?;
+    Ok(outcome)
+}
+
+/// The backstop of every plant kind: a trace value that is NaN, infinite or beyond
+/// [`CEILING`](crate::divergence::CEILING) is an error naming its column and time. (A chain's
+/// run checks its values each period against tighter limits and names the block; an arm's
+/// estimates and commands are caught here.)
+fn check_trace(trace: &Trace) -> Result<(), ScenarioError> {
+    use crate::divergence::{Divergence, short};
+    let columns = trace.columns();
+    let time_column = columns.iter().position(|column| column.name == "time");
+    for row in trace.rows() {
+        let Some(index) = row
+            .iter()
+            .position(|value| Divergence::out_of_range(*value, f64::INFINITY))
+        else {
+            continue;
+        };
+        let column = &columns[index];
+        let time = time_column.map_or(f64::NAN, |time| row[time]);
+        return Err(ScenarioError::Unsupported(format!(
+            "the simulation ran away: `{}` [{}] became {} at t = {} s; an estimator or \
+             controller of the model diverged, or its numbers overflow: check the gains and \
+             bandwidths against the sample time, and the torque constants, masses and \
+             inertias for a unit slip",
+            column.name,
+            column.unit,
+            short(row[index]),
+            short(time)
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_non_finite_or_enormous_trace_value_is_named_by_column_and_time() {
+        let mut trace = Trace::new([("time", "s"), ("tau_hat_elbow", "N*m")]);
+        trace.push(vec![0.0, 1.0]);
+        assert!(check_trace(&trace).is_ok());
+        trace.push(vec![0.001, 2e100]);
+        let message = check_trace(&trace).expect_err("runaway").to_string();
+        assert!(
+            message.contains("`tau_hat_elbow` [N*m] became 2e100 at t = 0.001 s"),
+            "{message}"
+        );
+        let mut trace = Trace::new([("time", "s"), ("current_reference_shoulder", "A")]);
+        trace.push(vec![0.25, f64::NAN]);
+        let message = check_trace(&trace).expect_err("runaway").to_string();
+        assert!(message.contains("became NaN at t = 0.25 s"), "{message}");
     }
 }
