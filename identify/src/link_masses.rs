@@ -185,7 +185,19 @@ fn select(request: &Request<'_>, arm: &Manipulator, columns: &Columns) -> Select
             )
         } else {
             let chosen: Vec<Vec<f64>> = active.iter().map(|&k| columns.white[k].clone()).collect();
-            let conditioning = conditioning(&chosen);
+            let conditioning = match conditioning(&chosen) {
+                Ok(conditioning) => conditioning,
+                Err(error) => {
+                    selection.condition_number = f64::NAN;
+                    hold_all(
+                        &mut selection,
+                        request,
+                        arm,
+                        &format!("the gravity regression cannot be computed: {error}"),
+                    );
+                    break;
+                }
+            };
             selection.condition_number = conditioning.condition_number;
             if conditioning.condition_number < RANK_CONDITION {
                 break;
@@ -214,6 +226,15 @@ fn select(request: &Request<'_>, arm: &Manipulator, columns: &Columns) -> Select
         selection.condition_number = f64::NAN;
     }
     selection
+}
+
+/// Holds every active mass of `selection` for `why`.
+fn hold_all(selection: &mut Selection, request: &Request<'_>, arm: &Manipulator, why: &str) {
+    for link in std::mem::take(&mut selection.active) {
+        let path = mass_path(arm, link);
+        selection.warnings.push(not_separated(request, &path, why));
+        selection.held.push((link, format!("not separated: {why}")));
+    }
 }
 
 /// Why an invisible mass is held.
