@@ -31,11 +31,15 @@ fn generated_source_of_every_chain_model() {
     });
 }
 
-#[test]
-fn single_precision_and_module_mode_of_every_chain_model_format() {
-    for entry in
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../models")).expect("models")
-    {
+/// Every chain model directly in `models/`, compiled, with its path.
+fn chain_models() -> Vec<(
+    std::path::PathBuf,
+    plantc_dsl::ir::Model,
+    plantc_dsl::SourceMap,
+)> {
+    let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
+    let mut models = Vec::new();
+    for entry in std::fs::read_dir(directory).expect("models") {
         let path = entry.expect("entry").path();
         if path
             .extension()
@@ -44,9 +48,16 @@ fn single_precision_and_module_mode_of_every_chain_model_format() {
             continue;
         }
         let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
-        if !matches!(model.plant, Plant::Chain(_)) {
-            continue;
+        if matches!(model.plant, Plant::Chain(_)) {
+            models.push((path, model, source_map));
         }
+    }
+    models
+}
+
+#[test]
+fn single_precision_and_module_mode_of_every_chain_model_format() {
+    for (path, model, source_map) in chain_models() {
         let generated = generate(&model, &source_map, &options("m.plant", Float::F32, true))
             .expect("generates");
         assert!(
@@ -259,20 +270,7 @@ fn generated_chain_code_has_no_panicking_or_unsafe_operation() {
         runtime_indices("a[i] + b[0] + c()[2]; let x: [f64; 3] = [0.0; 3];"),
         vec!["i".to_owned()]
     );
-    for entry in
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../models")).expect("models")
-    {
-        let path = entry.expect("entry").path();
-        if path
-            .extension()
-            .is_none_or(|extension| extension != "plant")
-        {
-            continue;
-        }
-        let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
-        if !matches!(model.plant, Plant::Chain(_)) {
-            continue;
-        }
+    for (path, model, source_map) in chain_models() {
         for float in [Float::F64, Float::F32] {
             let generated = generate(&model, &source_map, &options("m.plant", float, false))
                 .expect("generates");
@@ -329,20 +327,7 @@ fn float_literals(code: &str) -> Vec<String> {
 #[test]
 fn the_readme_lists_every_coefficient_of_the_code() {
     let mut checked = 0;
-    for entry in
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../models")).expect("models")
-    {
-        let path = entry.expect("entry").path();
-        if path
-            .extension()
-            .is_none_or(|extension| extension != "plant")
-        {
-            continue;
-        }
-        let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
-        if !matches!(model.plant, Plant::Chain(_)) {
-            continue;
-        }
+    for (path, model, source_map) in chain_models() {
         let generated = generate(&model, &source_map, &options("m.plant", Float::F64, false))
             .expect("generates");
         let literals = float_literals(&generated.lib_rs);
