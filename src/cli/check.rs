@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::load::{LoadError, load, plant_kind, print_diagnostics};
+use super::load::{ErrorCount, LoadError, load, plant_kind, print_diagnostics};
 
 /// Arguments of `plantc check`.
 #[derive(Debug, clap::Args)]
@@ -35,12 +35,8 @@ pub fn run(args: &Args) -> ExitCode {
                     Ok(derivation) => derivation.warnings,
                     Err(diagnostics) => {
                         print_diagnostics(&diagnostics, &loaded.path_display, &loaded.source);
-                        let count = diagnostics.iter().filter(|d| d.is_error()).count();
-                        crate::errln!(
-                            "error: {}: {count} error{}",
-                            path.display(),
-                            if count == 1 { "" } else { "s" }
-                        );
+                        let count = ErrorCount::of(&diagnostics);
+                        crate::errln!("error: {}: {count}", path.display());
                         failed = true;
                         continue;
                     }
@@ -57,11 +53,7 @@ pub fn run(args: &Args) -> ExitCode {
             }
             Err(LoadError::Invalid(count)) => {
                 failed = true;
-                crate::errln!(
-                    "error: {}: {count} error{}",
-                    path.display(),
-                    if count == 1 { "" } else { "s" }
-                );
+                crate::errln!("error: {}: {count}", path.display());
             }
             Err(LoadError::Io) => failed = true,
         }

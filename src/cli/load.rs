@@ -34,7 +34,42 @@ pub enum LoadError {
     /// The file could not be read (already reported).
     Io,
     /// The model had this many errors (already reported).
-    Invalid(usize),
+    Invalid(ErrorCount),
+}
+
+/// How many errors a model had, as its summary line says it: the errors shown, and whether
+/// the front end's cap dropped more (its E0005 note says how many).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ErrorCount {
+    shown: usize,
+    capped: bool,
+}
+
+impl ErrorCount {
+    /// The errors of `diagnostics` (the cap's own E0005 not counted as one).
+    pub fn of(diagnostics: &[Diagnostic]) -> Self {
+        let is_cap = |d: &Diagnostic| d.code == plantc_dsl::codes::TOO_MANY_ERRORS;
+        ErrorCount {
+            shown: diagnostics
+                .iter()
+                .filter(|d| d.is_error() && !is_cap(d))
+                .count(),
+            capped: diagnostics.iter().any(is_cap),
+        }
+    }
+}
+
+impl std::fmt::Display for ErrorCount {
+    /// `1 error`, `3 errors`, or `more than 100 errors` when the cap dropped some.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let more = if self.capped { "more than " } else { "" };
+        let plural = if self.shown == 1 && !self.capped {
+            ""
+        } else {
+            "s"
+        };
+        write!(f, "{more}{} error{plural}", self.shown)
+    }
 }
 
 /// Renders diagnostics to stderr, in colour when stderr is a terminal.
@@ -66,9 +101,7 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
             source,
             warnings: compiled.diagnostics,
         }),
-        None => Err(LoadError::Invalid(
-            compiled.diagnostics.iter().filter(|d| d.is_error()).count(),
-        )),
+        None => Err(LoadError::Invalid(ErrorCount::of(&compiled.diagnostics))),
     }
 }
 
@@ -77,11 +110,7 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
 pub fn load_model(path: &Path) -> Result<Loaded, ExitCode> {
     load(path).map_err(|error| {
         if let LoadError::Invalid(count) = error {
-            crate::errln!(
-                "error: {}: {count} error{}",
-                path.display(),
-                if count == 1 { "" } else { "s" }
-            );
+            crate::errln!("error: {}: {count}", path.display());
         }
         ExitCode::FAILURE
     })
@@ -92,5 +121,29 @@ pub fn plant_kind(model: &ir::Model) -> &'static str {
     match model.plant {
         ir::Plant::Chain(_) => "chain",
         ir::Plant::Manipulator(_) => "manipulator",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plantc_dsl::{Span, codes};
+
+    #[test]
+    fn the_error_count_says_when_the_cap_dropped_errors() {
+        let error = || Diagnostic::error(codes::UNKNOWN_PROPERTY, "an error", Span::default());
+        let warning = Diagnostic::warning(codes::UNUSED_LET, "a warning", Span::default());
+        assert_eq!(ErrorCount::of(&[error()]).to_string(), "1 error");
+        assert_eq!(
+            ErrorCount::of(&[error(), warning, error()]).to_string(),
+            "2 errors"
+        );
+        let compiled = plantc_dsl::compile(
+            &(String::from("chain \"x\" {\n") + &"q = 1;\n".repeat(300) + "}\n"),
+        );
+        assert_eq!(
+            ErrorCount::of(&compiled.diagnostics).to_string(),
+            "more than 100 errors"
+        );
     }
 }
