@@ -34,7 +34,6 @@ fn read_tree(directory: &Path) -> Vec<(String, String)> {
 fn generated_crates_build_standalone_without_warnings() {
     let root = tempfile::tempdir().expect("temp dir");
     let model = path_text(&three_inertia_model());
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     for float in ["f64", "f32"] {
         let crate_directory = root.path().join(format!("three-inertia-{float}"));
         let output = path_text(&crate_directory);
@@ -55,17 +54,11 @@ fn generated_crates_build_standalone_without_warnings() {
                 .all(|line| line.trim().is_empty() || line.starts_with('#')),
             "the generated crate has dependencies:\n{manifest}"
         );
-        let build = Command::new(&cargo)
-            .args(["build", "--offline", "--quiet"])
-            .current_dir(&crate_directory)
-            .env("CARGO_TARGET_DIR", root.path().join("target"))
-            .env("RUSTFLAGS", "-D warnings")
-            .output()
-            .expect("cargo runs");
-        assert!(
-            build.status.success(),
-            "cargo build failed:\n{}",
-            String::from_utf8_lossy(&build.stderr)
+        cargo_succeeds(
+            "build",
+            &crate_directory,
+            &root.path().join("target"),
+            "cargo build failed",
         );
     }
 }
@@ -104,18 +97,11 @@ fn batch_functions_are_emitted_only_with_batch_and_build_without_warnings() {
             "--batch emits {function}_batch"
         );
     }
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    let build = Command::new(&cargo)
-        .args(["build", "--offline", "--quiet"])
-        .current_dir(&batched)
-        .env("CARGO_TARGET_DIR", root.path().join("target"))
-        .env("RUSTFLAGS", "-D warnings")
-        .output()
-        .expect("cargo runs");
-    assert!(
-        build.status.success(),
-        "cargo build of the --batch crate failed:\n{}",
-        String::from_utf8_lossy(&build.stderr)
+    cargo_succeeds(
+        "build",
+        &batched,
+        &root.path().join("target"),
+        "cargo build of the --batch crate failed",
     );
 }
 
@@ -259,18 +245,11 @@ fn every_optional_path_builds_and_the_friction_table_matches_the_runtime() {
          assert!(!output.saturated && output.current_ref.is_finite());\n}\n",
     )
     .expect("main");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    let run = Command::new(&cargo)
-        .args(["run", "--offline", "--quiet"])
-        .current_dir(&checker)
-        .env("CARGO_TARGET_DIR", root.path().join("target"))
-        .env("RUSTFLAGS", "-D warnings")
-        .output()
-        .expect("cargo runs");
-    assert!(
-        run.status.success(),
-        "the checker failed:\n{}",
-        String::from_utf8_lossy(&run.stderr)
+    let run = cargo_succeeds(
+        "run",
+        &checker,
+        &root.path().join("target"),
+        "the checker failed",
     );
 
     let compiled = plantc_dsl::compile(VARIANT_CHAIN);
@@ -301,4 +280,28 @@ fn every_optional_path_builds_and_the_friction_table_matches_the_runtime() {
         lines += 1;
     }
     assert_eq!(lines, 601);
+}
+
+/// Runs `cargo <subcommand> --offline --quiet` in `directory` with warnings denied and asserts
+/// it succeeds (`what` names the failure); its output.
+fn cargo_succeeds(
+    subcommand: &str,
+    directory: &Path,
+    target: &Path,
+    what: &str,
+) -> std::process::Output {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let output = Command::new(&cargo)
+        .args([subcommand, "--offline", "--quiet"])
+        .current_dir(directory)
+        .env("CARGO_TARGET_DIR", target)
+        .env("RUSTFLAGS", "-D warnings")
+        .output()
+        .expect("cargo runs");
+    assert!(
+        output.status.success(),
+        "{what}:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
 }
