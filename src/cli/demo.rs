@@ -89,21 +89,22 @@ pub fn run(args: &Args) -> ExitCode {
 /// the demo will be once it is complete.
 fn steps(staging: &Path, shown: &Path) -> ExitCode {
     let model = staging.join(MODEL_FILE);
+    let shown_model = shown.join(MODEL_FILE);
     let show = |relative: &str| shown.join(relative).display().to_string();
 
     announce(&format!("plantc check {}", show(MODEL_FILE)));
-    let status = check::run(&check::Args {
-        models: vec![model.clone()],
-    });
-    if status != ExitCode::SUCCESS {
-        return status;
+    if !check::check_one(&model, &shown_model) {
+        return ExitCode::FAILURE;
     }
 
     announce(&format!("plantc inspect {}", show(MODEL_FILE)));
-    let status = inspect::run(&inspect::Args {
-        model: model.clone(),
-        json: false,
-    });
+    let status = inspect::run_as(
+        &inspect::Args {
+            model: model.clone(),
+            json: false,
+        },
+        &shown_model,
+    );
     if status != ExitCode::SUCCESS {
         return status;
     }
@@ -126,6 +127,7 @@ fn steps(staging: &Path, shown: &Path) -> ExitCode {
             list: false,
             truth: None,
         },
+        &shown_model,
         &shown.join("simulation"),
     );
     if status != ExitCode::SUCCESS {
@@ -150,6 +152,7 @@ fn steps(staging: &Path, shown: &Path) -> ExitCode {
             module: false,
             force: false,
         },
+        &shown_model,
         &shown.join("crate"),
     )
 }
@@ -179,14 +182,15 @@ fn announce(command: &str) {
 mod tests {
     use super::*;
 
-    fn demo(output: &Path, force: bool) -> ExitCode {
-        let (code, _, _) = crate::cli::console::capture(|| {
+    /// Runs the demo; its exit code and everything it printed.
+    fn demo(output: &Path, force: bool) -> (ExitCode, String) {
+        let (code, out, err) = crate::cli::console::capture(|| {
             run(&Args {
                 output: output.to_path_buf(),
                 force,
             })
         });
-        code
+        (code, format!("{out}{err}"))
     }
 
     #[test]
@@ -195,19 +199,23 @@ mod tests {
         let foreign = root.path().join("foreign");
         std::fs::create_dir_all(&foreign).expect("mkdir");
         std::fs::write(foreign.join("precious.txt"), "keep me").expect("write");
-        assert_eq!(demo(&foreign, false), ExitCode::FAILURE);
+        assert_eq!(demo(&foreign, false).0, ExitCode::FAILURE);
         assert!(
             foreign.join("precious.txt").is_file(),
             "foreign file untouched"
         );
 
         let own = root.path().join("own");
-        assert_eq!(demo(&own, false), ExitCode::SUCCESS);
+        let (code, printed) = demo(&own, false);
+        assert_eq!(code, ExitCode::SUCCESS);
+        // Every message names the final paths, never the staging directory the demo works in.
+        assert!(!printed.contains("plantc-staging"), "{printed}");
+        assert!(printed.contains(&format!("plantc check {}", own.join(MODEL_FILE).display())));
         for file in [MODEL_FILE, "simulation/summary.json", "crate/src/lib.rs"] {
             assert!(own.join(file).is_file(), "{file}");
         }
         std::fs::write(own.join("stale.txt"), "from an earlier run").expect("write");
-        assert_eq!(demo(&own, false), ExitCode::SUCCESS);
+        assert_eq!(demo(&own, false).0, ExitCode::SUCCESS);
         assert!(!own.join("stale.txt").exists());
         assert_eq!(
             std::fs::read_to_string(own.join(MODEL_FILE)).expect("model"),

@@ -56,15 +56,15 @@ pub enum FloatArg {
 
 /// Runs `plantc generate`.
 pub fn run(args: &Args) -> ExitCode {
-    run_as(args, &args.output)
+    run_as(args, &args.model, &args.output)
 }
 
-/// Runs `plantc generate`, naming the output `shown` in messages (`plantc demo` writes into
-/// a staging directory that becomes `shown`).
-pub fn run_as(args: &Args, shown: &Path) -> ExitCode {
+/// Runs `plantc generate`, naming the model `shown_model` and the output `shown` in messages
+/// (`plantc demo` works in a staging directory that becomes `shown`).
+pub fn run_as(args: &Args, shown_model: &Path, shown: &Path) -> ExitCode {
     // Reading, compiling and reporting the front end's diagnostics is shared with the other
     // subcommands.
-    let loaded = match super::load::load_model(&args.model) {
+    let loaded = match super::load::load_model_as(&args.model, shown_model) {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };

@@ -19,7 +19,7 @@
 //! (`W06xx`) are printed on stderr, as `check` and `generate` print them.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use plantc_codegen::loops::report::LoopReport;
@@ -27,7 +27,7 @@ use plantc_dsl::{facts, ir};
 use serde_json::{Map, Value, json};
 
 use super::closed_loop;
-use super::load::{Loaded, load_model, plant_kind, print_diagnostics};
+use super::load::{Loaded, load_model_as, plant_kind, print_diagnostics};
 
 /// Arguments of `plantc inspect`.
 #[derive(Debug, clap::Args)]
@@ -42,7 +42,13 @@ pub struct Args {
 
 /// Runs `plantc inspect`.
 pub fn run(args: &Args) -> ExitCode {
-    let loaded = match load_model(&args.model) {
+    run_as(args, &args.model)
+}
+
+/// Runs `plantc inspect`, naming the model `shown` in messages (`plantc demo` inspects its
+/// model in a staging directory that becomes `shown`).
+pub fn run_as(args: &Args, shown: &Path) -> ExitCode {
+    let loaded = match load_model_as(&args.model, shown) {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
@@ -397,7 +403,7 @@ mod tests {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("models")
             .join(model);
-        let loaded = super::super::load::load(&path).expect("the model loads");
+        let loaded = super::super::load::load_as(&path, &path).expect("the model loads");
         sections(&loaded, derived(&loaded).as_ref())
     }
 
@@ -509,7 +515,7 @@ mod tests {
         assert!(text.contains("\"joint.elbow.origin.pitch\": 0,"), "{text}");
         assert!(text.contains("\"controller.force.kp\": 400,"), "{text}");
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two-link-arm.plant");
-        let loaded = super::super::load::load(&path).expect("loads");
+        let loaded = super::super::load::load_as(&path, &path).expect("loads");
         let text = text_report(&loaded, &sections(&loaded, None), None);
         assert!(
             !text

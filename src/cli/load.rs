@@ -81,9 +81,11 @@ pub fn print_diagnostics(diagnostics: &[Diagnostic], path_display: &str, source:
     crate::err!("{}", diag::render(diagnostics, path_display, source, color));
 }
 
-/// Reads and compiles `path`, reporting every problem on stderr.
-pub fn load(path: &Path) -> Result<Loaded, LoadError> {
-    let path_display = path.display().to_string();
+/// Reads and compiles `path`, reporting every problem on stderr and naming the file `shown`
+/// in every message (`plantc demo` reads its model from a staging directory that becomes
+/// `shown`; every other command shows the path as given).
+pub fn load_as(path: &Path, shown: &Path) -> Result<Loaded, LoadError> {
+    let path_display = shown.display().to_string();
     let bytes = match super::input::read_limited(path, plantc_dsl::MAX_SOURCE_BYTES as u64) {
         Ok(bytes) => bytes,
         Err(message) => {
@@ -105,12 +107,17 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     }
 }
 
-/// [`load`] for subcommands that only need to stop on failure: the failure becomes exit
+/// [`load_as`] for subcommands that only need to stop on failure: the failure becomes exit
 /// code 1 with a summary line.
 pub fn load_model(path: &Path) -> Result<Loaded, ExitCode> {
-    load(path).map_err(|error| {
+    load_model_as(path, path)
+}
+
+/// [`load_model`], naming the file `shown` in every message ([`load_as`]).
+pub fn load_model_as(path: &Path, shown: &Path) -> Result<Loaded, ExitCode> {
+    load_as(path, shown).map_err(|error| {
         if let LoadError::Invalid(count) = error {
-            crate::errln!("error: {}: {count}", path.display());
+            crate::errln!("error: {}: {count}", shown.display());
         }
         ExitCode::FAILURE
     })

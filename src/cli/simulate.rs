@@ -34,7 +34,7 @@ use plantc_runtime::progress::TerminalProgress;
 use plantc_runtime::scenario::{self, Outcome, RunOptions, ScenarioError};
 use serde_json::json;
 
-use super::load::{load_model, print_diagnostics};
+use super::load::{load_model, load_model_as, print_diagnostics};
 use super::output::{Found, OutputSet, Policy, holds_only_results, json_has_field};
 
 /// Arguments of `plantc simulate`.
@@ -75,17 +75,21 @@ const USAGE: u8 = 2;
 
 /// Runs `plantc simulate`.
 pub fn run(args: &Args) -> ExitCode {
-    run_as(args, args.output.as_deref().unwrap_or(Path::new("")))
+    run_as(
+        args,
+        &args.model,
+        args.output.as_deref().unwrap_or(Path::new("")),
+    )
 }
 
-/// Runs `plantc simulate`, naming the output `shown` in messages (`plantc demo` writes into
-/// a staging directory that becomes `shown`).
-pub fn run_as(args: &Args, shown: &Path) -> ExitCode {
+/// Runs `plantc simulate`, naming the model `shown_model` and the output `shown` in messages
+/// (`plantc demo` works in a staging directory that becomes `shown`).
+pub fn run_as(args: &Args, shown_model: &Path, shown: &Path) -> ExitCode {
     if let Err(message) = check_options(args) {
         crate::errln!("error: {message}");
         return ExitCode::from(USAGE);
     }
-    let loaded = match load_model(&args.model) {
+    let loaded = match load_model_as(&args.model, shown_model) {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
