@@ -13,7 +13,11 @@
 //!   gives the `z_i`). Every mode the fit finds with a visible amplitude must be a pole of the
 //!   analysis, in natural frequency and damping.
 //! * **Step response.** The analysis' reference-to-target transfer, simulated, must reproduce
-//!   the runtime's true target angle after a reference step sample for sample.
+//!   the runtime's true target angle after a reference step sample for sample (and its
+//!   actuator-to-command transfer the command after the current pulse).
+//! * **Gain margin.** The runtime loop with its command scaled just below and just above the
+//!   critical factor the analysis' gain margin names must decay and grow, oscillating at the
+//!   analysed phase crossover.
 //!
 //! Both runs make the runtime loop linear, as the analysis assumes: no Coulomb friction (in the
 //! plant and in the reaction-torque observer's identified friction), no current limit, and
@@ -22,6 +26,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use plantc_codegen::chain::analysis::ChainLoop;
 use plantc_codegen::chain::design::design;
+use plantc_codegen::loops::margins::GainDirection;
 use plantc_dsl::ir::{Chain, Model, Plant};
 use plantc_runtime::chain::controller::ChainController;
 use plantc_runtime::chain::plant::ChainPlant;
@@ -37,12 +42,17 @@ const DECIMATION: usize = 4;
 /// Singular values below this fraction of the largest are noise (the RK4 integration error is
 /// about 1e-10 of the signal).
 const RANK_TOLERANCE: f64 = 1e-8;
-/// The fit starts this many periods after the pulse. The first periods are dominated by the
-/// fastest modes (the observers' filters, the sensors' delays), which decimation aliases and
-/// whose integration error is largest relative to their few samples; fitted from the first
-/// sample on, they bias the slow modes by up to 5e-3 (three-inertia), from the twentieth on
-/// every fitted mode agrees to 3e-10.
-const SKIP: usize = 20;
+/// The fit starts this long after the pulse, s (a duration, so that both sample times skip the
+/// same transient). The first milliseconds are dominated by the fastest modes (the observers'
+/// filters, the sensors' delays), which decimation aliases and whose integration error is
+/// largest relative to their few samples. Fitted from the first sample on, they bias the slow
+/// modes of three-inertia by up to 5e-3. Fitted from 5 ms on (twenty periods of two-inertia's
+/// 0.25 ms), two-inertia's real 205.50 rad/s mode came out at 205.17 rad/s (1.6e-3), beside
+/// the real pair at 1000 and 1003.4 rad/s (the reaction-torque filter and a Kalman error
+/// mode, z⁴ = 0.3679 and 0.3665 once decimated), which still carried e⁻⁵ of its amplitude.
+/// From 20 ms on every fitted mode agrees with the analysis to 1.1e-10 (two-inertia) and
+/// 3e-6 (three-inertia, its 0.9 rad/s real mode; the others to 7e-7).
+const SKIP: f64 = 20e-3;
 /// A fitted mode counts as visible when its share of the signal's energy is at least this.
 const VISIBLE_ENERGY: f64 = 1e-6;
 /// Agreement required between a fitted mode and the analysis pole it matches: relative
@@ -94,10 +104,13 @@ fn linear_sensors() -> SensorModel {
     }
 }
 
-/// A command law: reference `reference(t)`, the PID's command plus `pulse` in the first period.
+/// A command law: reference `step`, the PID's command times `gain` plus `pulse` in the first
+/// period. A `gain` other than 1 scales the loop at the actuator input, where the analysis
+/// breaks it: the current sensor measures the scaled current that flows.
 struct Law {
     pulse: f64,
     step: f64,
+    gain: f64,
 }
 
 impl CommandLaw for Law {
@@ -105,7 +118,7 @@ impl CommandLaw for Law {
         self.step
     }
     fn command(&mut self, view: &PeriodView<'_>, _reference: f64) -> f64 {
-        let pid = view.controller.pid.map_or(0.0, |signals| signals.command);
+        let pid = self.gain * view.controller.pid.map_or(0.0, |signals| signals.command);
         if view.time == 0.0 {
             pid + self.pulse
         } else {
@@ -209,12 +222,14 @@ fn check_impulse_response(source: &str, seconds: f64) {
         &mut Law {
             pulse: PULSE,
             step: 0.0,
+            gain: 1.0,
         },
         periods,
     );
     let command = trace.column("current_command").expect("command column");
-    // The free response of the loop, from `SKIP` periods after the pulse on.
-    let signal: Vec<f64> = command[SKIP..]
+    // The free response of the loop, from `SKIP` after the pulse on.
+    let skip = (SKIP / ts).round() as usize;
+    let signal: Vec<f64> = command[skip..]
         .iter()
         .step_by(DECIMATION)
         .copied()
@@ -267,6 +282,44 @@ fn check_impulse_response(source: &str, seconds: f64) {
     );
 }
 
+/// Largest difference between the runtime's and the analysis' response to the current pulse,
+/// relative to the response's peak. RK4 with 20 sub-steps against the exact discretisation:
+/// measured 1.8e-9 (two-inertia, 0.4 s) and 4.4e-10 (three-inertia, 4 s).
+const IMPULSE_TOLERANCE: f64 = 1e-8;
+
+/// The analysis' closed loop, driven by the same current pulse, reproduces the runtime's
+/// controller command sample for sample (the command the runtime records includes the pulse;
+/// the analysis' output is the controller's alone).
+fn check_impulse_samples(source: &str, seconds: f64) {
+    let model = linearised(source);
+    let loop_analysis = analysis(&model);
+    let periods = (seconds / model.sample_time).round() as usize;
+    let trace = simulate(
+        &model,
+        &mut Law {
+            pulse: PULSE,
+            step: 0.0,
+            gain: 1.0,
+        },
+        periods,
+    );
+    let command = trace.column("current_command").expect("command column");
+    let system = loop_analysis.closed_loop().expect("closed loop");
+    let mut state = DVector::<f64>::zeros(system.phi.nrows());
+    let (mut largest, mut peak): (f64, f64) = (0.0, 0.0);
+    for (k, recorded) in command.iter().enumerate() {
+        let pulse = if k == 0 { PULSE } else { 0.0 };
+        let input = DVector::from_row_slice(&[pulse, 0.0]);
+        let output = &system.c * &state + &system.d * &input;
+        let controller = recorded - pulse;
+        largest = largest.max((output[0] - controller).abs());
+        peak = peak.max(controller.abs());
+        state = &system.phi * &state + &system.gamma * &input;
+    }
+    eprintln!("largest impulse-response difference {largest:.3e} A of a {peak:.3e} A peak");
+    assert!(largest < IMPULSE_TOLERANCE * peak, "{largest} of {peak}");
+}
+
 fn check_step_response(source: &str, seconds: f64) {
     let model = linearised(source);
     let loop_analysis = analysis(&model);
@@ -279,6 +332,7 @@ fn check_step_response(source: &str, seconds: f64) {
         &mut Law {
             pulse: 0.0,
             step: 1.0,
+            gain: 1.0,
         },
         periods,
     );
@@ -308,15 +362,21 @@ fn three_inertia_impulse_response_has_the_analysed_poles() {
     check_impulse_response(THREE_INERTIA, 4.0);
 }
 
-/// The two-inertia loop's slowest visible mode decays at 30 1/s: after 0.4 s the response is
-/// below the fit's rank tolerance, and a longer record only adds samples of integration error
-/// (1 s biased the 50 rad/s mode by 3.6e-4).
+/// Two-inertia's modes are fast: 0.4 s of record holds them (its slowest visible mode, 2.7
+/// rad/s, carries 6e-5 of the energy).
 #[test]
-#[ignore = "open discrepancy: since the model observer measures the reaction-torque filter as a \
-            state, the runtime's two-inertia loop has a real pole at z = 0.95000 (205.17 rad/s) \
-            where the analysis has z = 0.949923 (205.50 rad/s); three-inertia still agrees to 3e-10"]
 fn two_inertia_impulse_response_has_the_analysed_poles() {
     check_impulse_response(TWO_INERTIA, 0.4);
+}
+
+#[test]
+fn three_inertia_impulse_response_is_the_analysed_one() {
+    check_impulse_samples(THREE_INERTIA, 4.0);
+}
+
+#[test]
+fn two_inertia_impulse_response_is_the_analysed_one() {
+    check_impulse_samples(TWO_INERTIA, 0.4);
 }
 
 #[test]
@@ -327,4 +387,94 @@ fn three_inertia_step_response_is_the_analysed_one() {
 #[test]
 fn two_inertia_step_response_is_the_analysed_one() {
     check_step_response(TWO_INERTIA, 1.0);
+}
+
+/// How the runtime loop's response to a current pulse evolves with its command scaled by
+/// `gain`: the growth rate of the command's RMS from the window ending at half the run to the
+/// window ending at its end (1/s, negative when it decays), and the frequency of the
+/// oscillation in the last window, from the first and last of its zero crossings (linearly
+/// interpolated), rad/s.
+fn pulse_response_growth(model: &Model, gain: f64, seconds: f64, window: f64) -> (f64, f64) {
+    let ts = model.sample_time;
+    let periods = (seconds / ts).round() as usize;
+    let trace = simulate(
+        model,
+        &mut Law {
+            pulse: PULSE,
+            step: 0.0,
+            gain,
+        },
+        periods,
+    );
+    let command = trace.column("current_command").expect("command column");
+    let width = (window / ts).round() as usize;
+    let rms = |end: usize| {
+        let values = &command[end - width..end];
+        (values.iter().map(|value| value * value).sum::<f64>() / width as f64).sqrt()
+    };
+    let growth = (rms(periods) / rms(periods / 2)).ln() / ((periods - periods / 2) as f64 * ts);
+    let crossings: Vec<f64> = (periods - width..periods - 1)
+        .filter(|&k| command[k].signum() != command[k + 1].signum())
+        .map(|k| (k as f64 + command[k] / (command[k] - command[k + 1])) * ts)
+        .collect();
+    let frequency = match (crossings.first(), crossings.last()) {
+        (Some(first), Some(last)) if crossings.len() > 2 => {
+            std::f64::consts::PI * (crossings.len() - 1) as f64 / (last - first)
+        }
+        _ => 0.0,
+    };
+    (growth, frequency)
+}
+
+/// Relative step around the analysed critical gain factor at which the runtime loop must be
+/// on either side of stability: the margin is asserted to 0.2 % of the factor. Measured for
+/// three-inertia (critical factor 1.005530, 0.05 dB): the pulse response decays at 9.25e-2 1/s
+/// at 0.2 % below and grows at 9.26e-2 1/s at 0.2 % above, oscillating at 11.286 rad/s
+/// against the analysed 11.271 rad/s phase crossover.
+const GAIN_FLIP: f64 = 2e-3;
+
+/// The gain margin the analysis reports is where the runtime's simulated loop (its own plant
+/// integration, sensors and reference controller, no analysis algorithm) turns unstable: with
+/// the command scaled by the critical factor times `1 ∓ GAIN_FLIP` the pulse response decays,
+/// times `1 ± GAIN_FLIP` it grows, and the growing oscillation's frequency is the analysed
+/// phase crossover's.
+fn check_gain_margin(source: &str, seconds: f64, window: f64) {
+    let model = linearised(source);
+    let report = analysis(&model).report(false).expect("analyses");
+    let margins = report.channels[0].margins;
+    let decibels = margins.gain_margin_db.expect("a phase crossover");
+    let critical = match margins.gain_margin_direction.expect("a direction") {
+        GainDirection::Increase => 10f64.powf(decibels / 20.0),
+        GainDirection::Decrease => 10f64.powf(-decibels / 20.0),
+    };
+    let towards_one = if critical > 1.0 { -1.0 } else { 1.0 };
+    let stable_gain = critical * (1.0 + towards_one * GAIN_FLIP);
+    let unstable_gain = critical * (1.0 - towards_one * GAIN_FLIP);
+    let (decay, _) = pulse_response_growth(&model, stable_gain, seconds, window);
+    let (growth, frequency) = pulse_response_growth(&model, unstable_gain, seconds, window);
+    let crossover = margins
+        .gain_margin_frequency_rad_s
+        .expect("a phase crossover");
+    eprintln!(
+        "critical gain factor {critical:.6} at {crossover:.4} rad/s: ×{stable_gain:.6} grows at {decay:.4e} 1/s, \
+         ×{unstable_gain:.6} at {growth:.4e} 1/s, oscillating at {frequency:.4} rad/s"
+    );
+    assert!(
+        decay < 0.0,
+        "×{stable_gain}: the response grows at {decay} 1/s"
+    );
+    // The growing mode dominates the last window; 1 % admits the zero-crossing estimate.
+    assert!(
+        growth > 0.0,
+        "×{unstable_gain}: the response decays at {growth} 1/s"
+    );
+    assert!(
+        (frequency / crossover - 1.0).abs() < 1e-2,
+        "oscillation at {frequency} rad/s, phase crossover at {crossover} rad/s"
+    );
+}
+
+#[test]
+fn three_inertia_gain_margin_is_where_the_runtime_loop_turns_unstable() {
+    check_gain_margin(THREE_INERTIA, 40.0, 4.0);
 }
