@@ -430,7 +430,8 @@ fn pulse_response_growth(model: &Model, gain: f64, seconds: f64, window: f64) ->
 /// on either side of stability: the margin is asserted to 0.2 % of the factor. Measured for
 /// three-inertia (critical factor 1.005530, 0.05 dB): the pulse response decays at 9.25e-2 1/s
 /// at 0.2 % below and grows at 9.26e-2 1/s at 0.2 % above, oscillating at 11.286 rad/s
-/// against the analysed 11.271 rad/s phase crossover.
+/// against the analysed 11.271 rad/s phase crossover; for two-inertia (1.187122, 1.49 dB)
+/// −5.05e-1 and +5.07e-1 1/s, oscillating at 69.996 rad/s against 69.808 rad/s.
 const GAIN_FLIP: f64 = 2e-3;
 
 /// The gain margin the analysis reports is where the runtime's simulated loop (its own plant
@@ -477,4 +478,9 @@ fn check_gain_margin(source: &str, seconds: f64, window: f64) {
 #[test]
 fn three_inertia_gain_margin_is_where_the_runtime_loop_turns_unstable() {
     check_gain_margin(THREE_INERTIA, 40.0, 4.0);
+}
+
+#[test]
+fn two_inertia_gain_margin_is_where_the_runtime_loop_turns_unstable() {
+    check_gain_margin(TWO_INERTIA, 20.0, 2.0);
 }
