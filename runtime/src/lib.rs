@@ -3,6 +3,7 @@
 //! It reads the IR only and never calls `plantc-codegen`: the two computing the same thing by
 //! different routes is what makes the generated code trustworthy.
 
+pub mod bode;
 pub mod chain;
 pub mod divergence;
 pub mod friction;

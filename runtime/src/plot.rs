@@ -63,7 +63,7 @@ impl std::fmt::Display for PlotError {
 
 impl std::error::Error for PlotError {}
 
-fn register_font() -> Result<(), PlotError> {
+pub(crate) fn register_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<Result<(), PlotError>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -74,7 +74,7 @@ fn register_font() -> Result<(), PlotError> {
 }
 
 /// Colours of estimates (after a black truth) and of several truths.
-const PALETTE: [RGBColor; 5] = [
+pub(crate) const PALETTE: [RGBColor; 5] = [
     RGBColor(200, 30, 30),
     RGBColor(30, 90, 200),
     RGBColor(20, 140, 60),
@@ -121,7 +121,7 @@ pub fn render_png(trace: &Trace, spec: &PlotSpec) -> Result<Vec<u8>, PlotError> 
 
 /// Runs `draw` on a white RGB canvas of [`FIGURE_SIZE`] and encodes it as PNG (`name` is for
 /// error messages).
-fn encode_png(
+pub(crate) fn encode_png(
     name: &str,
     draw: impl FnOnce(&mut [u8]) -> Result<(), PlotError>,
 ) -> Result<Vec<u8>, PlotError> {
@@ -137,27 +137,27 @@ fn encode_png(
 
 /// How one curve is drawn.
 #[derive(Debug, Clone, Copy)]
-struct Stroke {
-    colour: RGBColor,
-    width: u32,
+pub(crate) struct Stroke {
+    pub(crate) colour: RGBColor,
+    pub(crate) width: u32,
     /// Dash length and gap in pixels; solid when `None`.
-    dash: Option<(u32, u32)>,
+    pub(crate) dash: Option<(u32, u32)>,
 }
 
 /// Dash patterns of the estimates of one truth, in order.
 const ESTIMATE_DASHES: [(u32, u32); 3] = [(12, 6), (4, 4), (20, 4)];
 /// Colour of references and commands, not one of [`PALETTE`]'s.
-const REFERENCE_ORANGE: RGBColor = RGBColor(235, 140, 0);
+pub(crate) const REFERENCE_ORANGE: RGBColor = RGBColor(235, 140, 0);
 /// Height of one legend row, px.
 const LEGEND_ROW: u32 = 24;
 /// Share of the figure's height the error panel takes.
 const ERROR_PANEL_SHARE: f64 = 0.32;
 
 /// A curve ready to draw: its legend text, stroke and points.
-struct Curve {
-    legend: String,
-    stroke: Stroke,
-    points: Vec<(f64, f64)>,
+pub(crate) struct Curve {
+    pub(crate) legend: String,
+    pub(crate) stroke: Stroke,
+    pub(crate) points: Vec<(f64, f64)>,
 }
 
 /// The strokes of `series`, by role (see the module documentation).
@@ -370,15 +370,15 @@ fn error_unit(trace: &Trace, spec: &PlotSpec) -> String {
         .unwrap_or_default()
 }
 
-type Area<'b> = DrawingArea<BitMapBackend<'b, RGBPixel>, plotters::coord::Shift>;
-type DrawResult<T> = Result<
+pub(crate) type Area<'b> = DrawingArea<BitMapBackend<'b, RGBPixel>, plotters::coord::Shift>;
+pub(crate) type DrawResult<T> = Result<
     T,
     DrawingAreaErrorKind<<BitMapBackend<'static, RGBPixel> as DrawingBackend>::ErrorType>,
 >;
 
 /// Draws the legend of `curves` at the top of `area`, entries flowing into rows; returns its
 /// height in pixels.
-fn legend(area: &Area<'_>, curves: &[Curve]) -> DrawResult<u32> {
+pub(crate) fn legend(area: &Area<'_>, curves: &[Curve]) -> DrawResult<u32> {
     let font = TextStyle::from(("sans-serif", 16).into_font());
     let width = i32::try_from(area.dim_in_pixel().0).unwrap_or(i32::MAX);
     let (left, sample) = (90, 28);
@@ -467,7 +467,7 @@ fn chart_panel(area: &Area<'_>, frame: &Frame<'_>, curves: &[Curve]) -> DrawResu
 
 /// A tick-label formatter resolving about a hundredth of `range`; a tick that rounds to zero
 /// reads "0", never "-0.0".
-fn tick_formatter(range: f64) -> impl Fn(&f64) -> String {
+pub(crate) fn tick_formatter(range: f64) -> impl Fn(&f64) -> String {
     let decimals = tick_decimals(range);
     move |value: &f64| {
         let text = format!("{value:.decimals$}");
@@ -484,7 +484,7 @@ fn tick_formatter(range: f64) -> impl Fn(&f64) -> String {
 }
 
 /// The smallest and largest finite value of `values`, `(-1, 1)` when there is none.
-fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
     for value in values.filter(|value| value.is_finite()) {
         low = low.min(value);
@@ -498,7 +498,7 @@ fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// `(low, high)` widened by 5 % (and by a little when it is a single value).
-fn padded((low, high): (f64, f64)) -> (f64, f64) {
+pub(crate) fn padded((low, high): (f64, f64)) -> (f64, f64) {
     let margin = ((high - low) * 0.05).max(1e-12 * high.abs().max(1.0));
     (low - margin, high + margin)
 }

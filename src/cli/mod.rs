@@ -5,6 +5,7 @@
 //! [`console`] (a closed pipe or a full device is an exit status, never a panic), and every
 //! file written goes through an [`output::OutputSet`] (a complete set or nothing).
 
+mod analyze;
 mod check;
 mod closed_loop;
 pub mod console;
@@ -46,6 +47,9 @@ enum Command {
     /// Identify a model's parameters from logged experiments; writes identified.plant,
     /// report.json and plots.
     Identify(identify::Args),
+    /// Write Bode plots of a chain's PID loop (margins marked), its sensitivity and each
+    /// observer's estimate over truth, with analysis.json.
+    Analyze(analyze::Args),
     /// Generate a no_std Rust crate (or module) from a model.
     Generate(generate::Args),
     /// Run the built-in demonstration on the bundled three-inertia chain.
@@ -72,6 +76,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Inspect(args) => inspect::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
         Command::Generate(args) => generate::run(&args),
         Command::Identify(args) => identify::run(&args),
         Command::Demo(args) => demo::run(&args),
