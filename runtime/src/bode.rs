@@ -8,9 +8,14 @@
 //! it), the magnitude panel and the phase panel sharing the frequency axis.
 //!
 //! The phase is unwrapped along the frequency axis from a first value in `(−360°, 0°]`
-//! ([`bode_points`]), so a curve is continuous where its phase passes ±180°. Magnitudes below
-//! [`MAGNITUDE_SPAN_DB`] under the largest are clipped to the panel's floor: a notch at an
-//! antiresonance would otherwise flatten every other feature.
+//! ([`bode_points`]), so a curve is continuous where its phase passes ±180°. The magnitude
+//! panel spans the figure's [`BodeFigure::magnitude_range_db`] when it has one, otherwise the
+//! curves' range but at most [`MAGNITUDE_SPAN_DB`] below the largest magnitude: a notch at an
+//! antiresonance would otherwise flatten every other feature. A curve leaving the panel is
+//! interrupted there, never drawn along its edge.
+//!
+//! A [`Mark::Span`] (a margin, a peak) is drawn thick, with a thin dashed guide of its colour
+//! across its panel, so that it stays findable when it is only a few pixels long.
 //!
 //! Invariant: non-finite samples are skipped, never drawn and never a panic.
 
@@ -142,6 +147,8 @@ pub struct BodeFigure {
     pub title: String,
     /// Magnitude axis label ("|L| [dB]").
     pub magnitude_label: String,
+    /// The magnitude panel's range, dB; `None`: the curves' (see the module documentation).
+    pub magnitude_range_db: Option<(f64, f64)>,
     /// Phase axis label ("∠L [°]").
     pub phase_label: String,
     /// The curves; the first is drawn black when there is one, each in its colour otherwise.
@@ -225,7 +232,9 @@ fn axes(figure: &BodeFigure) -> Axes {
             .map(|point| point.magnitude_db)
             .chain(levels(Panel::Magnitude)),
     );
-    let magnitude = padded((low.max(high - MAGNITUDE_SPAN_DB), high));
+    let magnitude = figure
+        .magnitude_range_db
+        .unwrap_or_else(|| padded((low.max(high - MAGNITUDE_SPAN_DB), high)));
     let phase = padded(extremes(
         points()
             .map(|point| point.phase_deg)
@@ -333,6 +342,18 @@ fn draw_panel(area: &Area<'_>, figure: &BodeFigure, axes: &Axes, panel: Panel) -
             if !(f_low..=f_high).contains(&segment[0].0) {
                 continue;
             }
+            if let Mark::Span {
+                frequency_rad_s, ..
+            } = *mark
+            {
+                let guide = [(frequency_rad_s, low), (frequency_rad_s, high)];
+                chart.draw_series(std::iter::once(DashedPathElement::new(
+                    guide,
+                    3,
+                    5,
+                    stroke.colour.stroke_width(1),
+                )))?;
+            }
             let style = stroke.colour.stroke_width(stroke.width);
             match stroke.dash {
                 None => chart.draw_series(std::iter::once(PathElement::new(segment, style)))?,
@@ -344,20 +365,36 @@ fn draw_panel(area: &Area<'_>, figure: &BodeFigure, axes: &Axes, panel: Panel) -
     }
     for (index, curve) in figure.curves.iter().enumerate() {
         let stroke = curve_stroke(figure, index);
-        let points = curve.points.iter().filter_map(|point| {
-            let value = match panel {
-                Panel::Magnitude => point.magnitude_db,
-                Panel::Phase => point.phase_deg,
-            };
-            (value.is_finite() && point.frequency_rad_s > 0.0)
-                .then(|| (point.frequency_rad_s, clamp(value)))
-        });
-        chart.draw_series(LineSeries::new(
-            points,
-            stroke.colour.stroke_width(stroke.width),
-        ))?;
+        let style = stroke.colour.stroke_width(stroke.width);
+        for run in visible_runs(&curve.points, panel, (low, high)) {
+            chart.draw_series(LineSeries::new(run, style))?;
+        }
     }
     Ok(())
+}
+
+/// The runs of consecutive finite samples of `points` inside `range` in `panel`.
+fn visible_runs(
+    points: &[BodePoint],
+    panel: Panel,
+    (low, high): (f64, f64),
+) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for point in points {
+        let value = match panel {
+            Panel::Magnitude => point.magnitude_db,
+            Panel::Phase => point.phase_deg,
+        };
+        if value.is_finite() && (low..=high).contains(&value) && point.frequency_rad_s > 0.0 {
+            if let Some(run) = runs.last_mut() {
+                run.push((point.frequency_rad_s, value));
+            }
+        } else if runs.last().is_some_and(|run| !run.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|run| !run.is_empty());
+    runs
 }
 
 #[cfg(test)]
@@ -388,6 +425,28 @@ mod tests {
     }
 
     #[test]
+    fn a_curve_leaving_the_panel_is_interrupted() {
+        let points: Vec<BodePoint> = [0.0, 10.0, 50.0, f64::NAN, 5.0, -60.0, 1.0]
+            .iter()
+            .enumerate()
+            .map(|(k, &magnitude_db)| BodePoint {
+                frequency_rad_s: 1.0 + k as f64,
+                magnitude_db,
+                phase_deg: 0.0,
+            })
+            .collect();
+        let runs = visible_runs(&points, Panel::Magnitude, (-40.0, 40.0));
+        assert_eq!(
+            runs,
+            vec![
+                vec![(1.0, 0.0), (2.0, 10.0)],
+                vec![(5.0, 5.0)],
+                vec![(7.0, 1.0)]
+            ]
+        );
+    }
+
+    #[test]
     fn a_figure_is_a_png_with_its_annotations_drawn() {
         let response: Vec<(f64, Complex<f64>)> = (0..200)
             .map(|k| {
@@ -399,6 +458,7 @@ mod tests {
             file_name: "lag.png".into(),
             title: "First-order lag".into(),
             magnitude_label: "|G| [dB]".into(),
+            magnitude_range_db: None,
             phase_label: "∠G [°]".into(),
             curves: vec![BodeCurve {
                 name: "1/(1 + s)".into(),

@@ -59,6 +59,10 @@ pub struct Args {
 const MARKER_KEY: &str = "loop_gain_file";
 const LOOP_GAIN_FILE: &str = "loop_gain.png";
 const SENSITIVITY_FILE: &str = "sensitivity.png";
+/// The magnitude range of the estimate figures, dB: where an estimate is useful, and beyond
+/// which a ratio only says that the truth has vanished (above a chain's modes the far masses
+/// barely move, so any estimate error is a huge ratio).
+const ESTIMATE_RANGE_DB: (f64, f64) = (-40.0, 40.0);
 
 /// True when `directory` holds only what `plantc analyze` writes, with its `analysis.json`.
 pub fn is_previous_analysis(directory: &Path) -> bool {
@@ -164,7 +168,7 @@ fn write_analysis(
         let curves = ratios
             .into_iter()
             .map(|(ratio, response)| BodeCurve {
-                name: ratio,
+                name: legend_of_ratio(&ratio),
                 points: bode_points(
                     &grid
                         .iter()
@@ -180,6 +184,7 @@ fn write_analysis(
             file_name: file,
             title: format!("{name}: {observer}, estimate over truth"),
             magnitude_label: "|estimate/truth| [dB]".into(),
+            magnitude_range_db: Some(ESTIMATE_RANGE_DB),
             phase_label: "∠(estimate/truth) [°]".into(),
             curves,
             annotations: [
@@ -244,6 +249,17 @@ fn grouped(ratios: Vec<(String, EstimateRatio)>) -> Vec<(String, Vec<(String, Es
         }
     }
     groups
+}
+
+/// `θ̂_m1/θ_m1` as a legend entry, `θ_m1 estimate / θ_m1` (the bundled font cannot place the
+/// combining hat).
+fn legend_of_ratio(ratio: &str) -> String {
+    match ratio.split_once('/') {
+        Some((estimate, truth)) => {
+            format!("{} estimate / {truth}", estimate.replace('\u{302}', ""))
+        }
+        None => ratio.to_owned(),
+    }
 }
 
 fn level(panel: Panel, value: f64, legend: &str) -> Annotation {
@@ -345,6 +361,7 @@ fn loop_gain_figure(
         file_name: LOOP_GAIN_FILE.into(),
         title: format!("{name}: loop gain at the motor current"),
         magnitude_label: "|L| [dB]".into(),
+        magnitude_range_db: None,
         phase_label: "∠L [°]".into(),
         curves: vec![BodeCurve {
             name: "L, loop broken at the current command [A/A]".into(),
@@ -386,6 +403,7 @@ fn sensitivity_figure(
         file_name: SENSITIVITY_FILE.into(),
         title: format!("{name}: sensitivity at the motor current"),
         magnitude_label: "|S| [dB]".into(),
+        magnitude_range_db: None,
         phase_label: "∠S [°]".into(),
         curves: vec![BodeCurve {
             name: "S = 1/(1 + L), current disturbance to current [A/A]".into(),
@@ -398,6 +416,12 @@ fn sensitivity_figure(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ratio_legends_spell_the_estimate_out() {
+        assert_eq!(legend_of_ratio("τ̂_reac/τ_1"), "τ_reac estimate / τ_1");
+        assert_eq!(legend_of_ratio("θ̂_m3/θ_m3"), "θ_m3 estimate / θ_m3");
+    }
 
     #[test]
     fn half_turns_are_odd_multiples_of_180_degrees() {

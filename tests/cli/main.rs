@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
+mod analyze;
 mod identify;
 mod model_mutants;
 mod simulate;
