@@ -117,3 +117,27 @@ fn a_manipulator_is_rejected_in_one_line_and_nothing_is_written() {
     );
     assert!(!directory.exists());
 }
+
+#[test]
+fn a_chain_without_a_pid_is_rejected_in_one_line() {
+    let root = tempfile::tempdir().expect("temporary directory");
+    let source = std::fs::read_to_string(model("three-inertia.plant")).expect("model");
+    let start = source.find("    controller pid {").expect("a PID block");
+    let end = start + source[start..].find('}').expect("its end") + 1;
+    let without = root.path().join("no-pid.plant");
+    std::fs::write(&without, format!("{}{}", &source[..start], &source[end..])).expect("write");
+    let directory = root.path().join("out");
+    let output = plantc()
+        .arg("analyze")
+        .arg(&without)
+        .arg("-o")
+        .arg(&directory)
+        .output()
+        .expect("runs");
+    assert_no_panic(&output);
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = text(&output.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("has no `controller pid`"), "{stderr}");
+    assert!(!directory.exists());
+}
