@@ -6,8 +6,9 @@
 //! (double precision) for the chain variants of `tests/variants/`, which take the emission
 //! paths the corpus does not.
 //!
-//! [`compare`] holds the one comparison the lockstep tests share, which fails on a non-finite
-//! value instead of scoring it as no error.
+//! [`compare`] holds the comparisons the lockstep tests share, which fail on a non-finite
+//! value instead of scoring it as no error, among them the check that two series agree to a
+//! fraction of the reference's peak ([`compare::assert_agrees_to_peak_fraction`]).
 
 include!(concat!(env!("OUT_DIR"), "/generated_modules.rs"));
 
@@ -59,6 +60,47 @@ pub mod compare {
         )
     }
 
+    /// How a series agreed with its reference over a run.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct PeakAgreement {
+        /// The largest `|value − reference|` as a fraction of [`PeakAgreement::peak`].
+        pub error: f64,
+        /// The largest `|reference|` over the run.
+        pub peak: f64,
+    }
+
+    /// The check of every test that compares two implementations over a run: `values` must
+    /// agree with `reference` to `tolerance` of the reference's peak magnitude (the outputs
+    /// cross zero, so a pointwise relative error would be meaningless at the crossings).
+    ///
+    /// Fails, naming `what`, when the reference is zero throughout (nothing was compared),
+    /// when any value or reference is not finite, when the lengths differ, and when the
+    /// largest difference exceeds `tolerance`; prints the measured fraction otherwise.
+    pub fn assert_agrees_to_peak_fraction(
+        what: &str,
+        values: &[f64],
+        reference: &[f64],
+        tolerance: f64,
+    ) -> PeakAgreement {
+        let peak = worst(
+            reference
+                .iter()
+                .map(|value| relative_difference(*value, 0.0, 1.0)),
+        );
+        assert!(
+            peak > 0.0 && peak.is_finite(),
+            "{what}: the reference's peak magnitude is {peak} (zero throughout, or not finite)"
+        );
+        let error = normalised_error(values, reference);
+        eprintln!("{what}: largest difference {error:.3e} of the peak {peak:.3e}");
+        assert!(
+            error <= tolerance,
+            "{what}: differs from the reference by {error:e} of the peak {peak:e} \
+             (tolerance {tolerance:e})"
+        );
+        PeakAgreement { error, peak }
+    }
+
     #[cfg(test)]
     mod tests {
         use super::*;
@@ -89,6 +131,47 @@ pub mod compare {
                 .iter()
                 .fold(0.0_f64, |worst, value| worst.max(*value));
             assert_eq!(naive, 0.0);
+        }
+
+        /// Whether [`assert_agrees_to_peak_fraction`] fails on these arguments.
+        fn fails(values: &[f64], reference: &[f64], tolerance: f64) -> bool {
+            std::panic::catch_unwind(|| {
+                assert_agrees_to_peak_fraction("case", values, reference, tolerance)
+            })
+            .is_err()
+        }
+
+        #[test]
+        fn the_peak_check_fails_on_every_non_finite_value() {
+            let reference = [1.0, -2.0, 0.5];
+            assert_eq!(
+                assert_agrees_to_peak_fraction("exact", &reference, &reference, 0.0),
+                PeakAgreement {
+                    error: 0.0,
+                    peak: 2.0
+                }
+            );
+            let off = [1.0, -1.0, 0.5];
+            assert!(
+                !fails(&off, &reference, 0.5),
+                "a difference of half the peak"
+            );
+            assert!(fails(&off, &reference, 0.49), "beyond the tolerance");
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let broken = [1.0, bad, 0.5];
+                // Even the largest finite tolerance: a non-finite value is never "close".
+                assert!(fails(&broken, &reference, f64::MAX), "{bad} in the values");
+                assert!(
+                    fails(&reference, &broken, f64::MAX),
+                    "{bad} in the reference"
+                );
+                assert!(fails(&broken, &broken, f64::MAX), "{bad} in both");
+            }
+            assert!(
+                fails(&[0.0; 3], &[0.0; 3], f64::MAX),
+                "nothing was compared"
+            );
+            assert!(fails(&[1.0], &reference, f64::MAX), "a length mismatch");
         }
     }
 }

@@ -93,21 +93,11 @@ impl Agreement {
     }
 
     fn check_within(&self, tolerance: f64) {
-        let peak = compare::worst(self.reference.iter().map(|value| value.abs()));
-        assert!(
-            peak > 0.0 && peak.is_finite(),
-            "{}: the reference output is {peak} throughout",
-            self.name
-        );
-        let error = compare::normalised_error(&self.generated, &self.reference);
-        eprintln!(
-            "{}: largest difference {error:.3e} of the peak {peak:.3e}",
-            self.name
-        );
-        assert!(
-            error <= tolerance,
-            "{}: generated and runtime differ by {error:e} of the peak {peak:e}",
-            self.name
+        compare::assert_agrees_to_peak_fraction(
+            &self.name,
+            &self.generated,
+            &self.reference,
+            tolerance,
         );
     }
 }

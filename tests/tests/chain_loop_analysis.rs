@@ -28,6 +28,7 @@ use plantc_runtime::chain::plant::ChainPlant;
 use plantc_runtime::chain::run::{ChainRunOptions, CommandLaw, PeriodView, run_chain};
 use plantc_runtime::chain::simulation::DEFAULT_INTEGRATOR;
 use plantc_runtime::sensors::{SensorModel, VelocityMeasurement};
+use plantc_tests::compare;
 
 /// The current pulse, A (a small fraction of the limits the linearisation ignores).
 const PULSE: f64 = 0.05;
@@ -288,12 +289,14 @@ fn check_step_response(source: &str, seconds: f64) {
     let system = loop_analysis.closed_loop().expect("closed loop");
     let mut state = DVector::<f64>::zeros(system.phi.nrows());
     let input = DVector::from_row_slice(&[0.0, 1.0]);
-    let mut largest_error: f64 = 0.0;
+    let mut differences = Vec::with_capacity(simulated.len());
     for value in &simulated {
         let output = &system.c * &state + &system.d * &input;
-        largest_error = largest_error.max((output[1] - value).abs());
+        differences.push(compare::relative_difference(output[1], *value, 1.0));
         state = &system.phi * &state + &system.gamma * &input;
     }
+    // Infinite on a non-finite sample, so a diverged run cannot pass.
+    let largest_error = compare::worst(differences);
     eprintln!("largest step-response difference {largest_error:.3e} rad for a 1 rad step");
     // RK4 with 20 sub-steps against the exact discretisation: 1e-9 of the step is far above
     // its error and far below any modelling difference.

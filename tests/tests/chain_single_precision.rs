@@ -13,11 +13,11 @@ use rand_chacha::ChaCha8Rng;
 
 const STEPS: usize = 4000;
 
-/// Largest `|single − double|` relative to the peak `|double|` (infinite on a non-finite
-/// value).
-fn normalised_error(single: &[f32], double: &[f64]) -> f64 {
+/// Asserts that the single-precision outputs `single` agree with the double-precision ones to
+/// `tolerance` of the peak `|double|` (failing on a non-finite value).
+fn assert_tracks(what: &str, single: &[f32], double: &[f64], tolerance: f64) {
     let single: Vec<f64> = single.iter().map(|value| f64::from(*value)).collect();
-    compare::normalised_error(&single, double)
+    compare::assert_agrees_to_peak_fraction(what, &single, double, tolerance);
 }
 
 /// Smooth seeded inputs: `(current, motor_position, motor_velocity, reaction_torque)`.
@@ -49,9 +49,7 @@ macro_rules! single_precision_test {
                 ours.push(single.step(current as f32, velocity as f32));
                 reference.push(double.step(current, velocity));
             }
-            let error = normalised_error(&ours, &reference);
-            eprintln!("DisturbanceObserver f32 error {error:.2e} of peak");
-            assert!(error < 1e-5, "{error:e}");
+            assert_tracks("DisturbanceObserver f32", &ours, &reference, 1e-5);
         }
     };
     (reaction_torque) => {
@@ -66,9 +64,7 @@ macro_rules! single_precision_test {
                 ours.push(single.step(current as f32, velocity as f32));
                 reference.push(double.step(current, velocity));
             }
-            let error = normalised_error(&ours, &reference);
-            eprintln!("ReactionTorqueObserver f32 error {error:.2e} of peak");
-            assert!(error < 1e-5, "{error:e}");
+            assert_tracks("ReactionTorqueObserver f32", &ours, &reference, 1e-5);
         }
     };
     (position) => {
@@ -87,9 +83,7 @@ macro_rules! single_precision_test {
                 ours.extend(single.step(position as f32, velocity as f32, torque as f32));
                 reference.extend(double.step(position, velocity, torque));
             }
-            let error = normalised_error(&ours, &reference);
-            eprintln!("PositionObserver f32 error {error:.2e} of peak");
-            assert!(error < 1e-4, "{error:e}");
+            assert_tracks("PositionObserver f32", &ours, &reference, 1e-4);
         }
     };
     (model) => {
@@ -105,9 +99,7 @@ macro_rules! single_precision_test {
                 ours.extend(single.step(position as f32, velocity as f32, torque as f32));
                 reference.extend(double.step(position, velocity, torque));
             }
-            let error = normalised_error(&ours, &reference);
-            eprintln!("ModelObserver f32 error {error:.2e} of peak");
-            assert!(error < 1e-5, "{error:e}");
+            assert_tracks("ModelObserver f32", &ours, &reference, 1e-5);
         }
     };
     (controller) => {
@@ -135,13 +127,11 @@ macro_rules! single_precision_test {
                 );
                 reference.push(output.current_ref);
             }
-            let error = normalised_error(&ours, &reference);
-            eprintln!("Controller f32 current error {error:.2e} of peak");
             // The command is a PID on the chosen position estimate, with the derivative of that
             // estimate and the disturbance compensation amplifying its rounding: measured
             // 1.1e-4 of the peak for three-inertia and 4.5e-6 for two-inertia (both use the
             // model observer); the bound keeps a factor of 9 over the larger.
-            assert!(error < 1e-3, "{error:e}");
+            assert_tracks("Controller f32 current_ref", &ours, &reference, 1e-3);
         }
     };
 }

@@ -87,17 +87,7 @@ fn variant_models(vary: impl Fn(&mut Model)) -> Vec<(Model, Chain, ChainDesign)>
 }
 
 fn assert_agree(name: &str, ours: &[f64], theirs: &[f64]) {
-    let peak = compare::worst(theirs.iter().map(|value| value.abs()));
-    assert!(
-        peak > 0.0 && peak.is_finite(),
-        "{name}: the reference output is {peak} throughout"
-    );
-    let error = compare::normalised_error(ours, theirs);
-    eprintln!("{name}: largest difference {error:.3e} of the peak");
-    assert!(
-        error <= RELATIVE_TOLERANCE,
-        "{name}: {error:e} of peak {peak:e}"
-    );
+    compare::assert_agrees_to_peak_fraction(name, ours, theirs, RELATIVE_TOLERANCE);
 }
 
 /// `(current, motor_position, motor_velocity, reaction_torque)` samples.

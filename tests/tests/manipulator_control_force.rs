@@ -29,7 +29,7 @@ use plantc_runtime::manipulator::simulation::ArmSimulation;
 use plantc_runtime::metrics::{correlation, rms_error};
 use plantc_runtime::scenario::RunOptions;
 use plantc_runtime::trace::Trace;
-use plantc_tests::compare::normalised_error;
+use plantc_tests::compare::assert_agrees_to_peak_fraction;
 
 /// Seed of the sensor noise.
 const SEED: u64 = 7;
@@ -268,12 +268,11 @@ fn assert_lockstep(label: &str, generated: &ForceSeries, reference: &Trace) {
         pairs.push((name.to_owned(), currents));
     }
     for (name, series) in pairs {
-        let error = normalised_error(series, &column(&name));
-        println!("{label}: {name} differs by {error:.2e} of its peak");
-        assert!(
-            error <= LOCKSTEP_TOLERANCE,
-            "{label}: the generated and the reference closed loop differ in {name} by {error:e} \
-             of its peak"
+        assert_agrees_to_peak_fraction(
+            &format!("{label}: {name}"),
+            series,
+            &column(&name),
+            LOCKSTEP_TOLERANCE,
         );
     }
 }

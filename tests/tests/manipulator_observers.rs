@@ -13,6 +13,7 @@ use plantc_runtime::manipulator::control::{
     JointAccelerationController, JointMeasurement, JointReference,
 };
 use plantc_runtime::manipulator::observers::{DisturbanceObserver, TorqueEstimator};
+use plantc_tests::compare;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -39,17 +40,16 @@ struct Channel {
 
 impl Channel {
     fn check(&self, what: &str) {
-        let peak = self
-            .reference
-            .iter()
-            .fold(1e-12f64, |peak, value| peak.max(value.abs()));
-        for (step, (g, r)) in self.generated.iter().zip(&self.reference).enumerate() {
-            assert!(
-                (g - r).abs() <= RELATIVE_TOLERANCE * peak,
-                "{what} at step {step}: generated {g} vs runtime {r} (peak {peak})"
-            );
-        }
-        assert!(peak > 1e-9, "{what}: the run never excited this output");
+        let agreement = compare::assert_agrees_to_peak_fraction(
+            what,
+            &self.generated,
+            &self.reference,
+            RELATIVE_TOLERANCE,
+        );
+        assert!(
+            agreement.peak > 1e-9,
+            "{what}: the run never excited this output"
+        );
     }
 }
 
@@ -188,15 +188,12 @@ macro_rules! manipulator_observer_tests {
                             .map(f64::from),
                     );
                 }
-                let peak = double_outputs
-                    .iter()
-                    .fold(1e-12f64, |peak, value| peak.max(value.abs()));
-                for (single, double) in single_outputs.iter().zip(&double_outputs) {
-                    assert!(
-                        (single - double).abs() <= SINGLE_PRECISION_TOLERANCE * peak,
-                        "{single} vs {double} (peak {peak})"
-                    );
-                }
+                compare::assert_agrees_to_peak_fraction(
+                    concat!($file, " single-precision observers"),
+                    &single_outputs,
+                    &double_outputs,
+                    SINGLE_PRECISION_TOLERANCE,
+                );
             }
 
             #[test]
