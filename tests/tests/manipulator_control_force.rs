@@ -1,220 +1,77 @@
-//! Closed-loop sensorless force control with the generated `Controller` driving the runtime's
-//! simulated arm against the runtime's wall, under the conditions of the `force-step` and
-//! `force-sine` scenarios (`plantc_runtime::manipulator::scenarios::force`): the same working
-//! configuration, wall ([`force::wall_for`]: normal along the force axis through the initial
-//! tool position, stiffness `ω_f²/K_f`, damping ratio 0.3, `ω_f` a quarter of the estimator
-//! bandwidth), force command (−y), +x position move, realistic sensors (the models' 2²⁴-count
-//! encoders, backward-difference velocity, 5 mA current noise) and analysis windows.
+//! Closed-loop sensorless force control with the generated `Controller` closing the loop of
+//! the runtime's `force-step` and `force-sine` scenarios
+//! (`plantc_runtime::manipulator::scenarios::force`) through their force-law hook
+//! (`scenarios::run_with_force_law`): the very set-up `plantc simulate` runs with the
+//! runtime's own controller — working configuration, wall ([`force::wall_for`]: normal along
+//! the force axis through the initial tool position, stiffness `ω_f²/K_f`, damping ratio 0.3,
+//! `ω_f` a quarter of the estimator bandwidth), force command (−y), +x position move,
+//! realistic sensors (the models' 2²⁴-count encoders, backward-difference velocity, 5 mA
+//! current noise), analysis windows and summary figures.
 //!
 //! Figures (targets: correlation ≥ 0.99, estimation RMS error ≤ 3 % of the commanded
 //! amplitude, tracking bounds in [`tracking_rms_bound`]): correlation of the estimated and the
 //! true contact force (from the step, or after the sine's transient), the RMS estimation error
 //! after the transient relative to the commanded amplitude (step height 10 N, sine amplitude
 //! 5 N), and the RMS tracking error of the true force against the command after the transient,
-//! relative to the same amplitude. The runtime's own reference
-//! controller runs the same scenario (same seed, same sensors): the generated controller is the
-//! same law, so the two closed loops coincide up to rounding, sample by sample — the estimated
-//! and the true contact force and every joint's current reference — and in the tracking error.
+//! relative to the same amplitude. The runtime's own reference controller runs the same
+//! scenario (same seed, same sensors): the generated controller is the same law, so the two
+//! traces coincide up to rounding, sample by sample in every column, and so do the figures.
 
 mod manipulator_control_driver;
 
 use manipulator_control_driver::{GeneratedController, compile_model, manipulator, model_text};
 use nalgebra::DVector;
 use plantc_codegen::Float;
-use plantc_dsl::ir::TaskAxis;
-use plantc_runtime::manipulator::Arm;
-use plantc_runtime::manipulator::control::task_axes;
+use plantc_runtime::manipulator::control::{ForceControlOutput, JointMeasurement, TaskReference};
+use plantc_runtime::manipulator::observers::TorqueEstimate;
 use plantc_runtime::manipulator::scenarios::{self, force};
-use plantc_runtime::manipulator::simulation::ArmSimulation;
-use plantc_runtime::metrics::{correlation, rms_error};
-use plantc_runtime::scenario::RunOptions;
+use plantc_runtime::scenario::{Outcome, RunOptions};
 use plantc_runtime::trace::Trace;
 use plantc_tests::compare::assert_agrees_to_peak_fraction;
 
 /// Seed of the sensor noise.
 const SEED: u64 = 7;
 
-/// What one closed-loop run measured.
-struct ForceFigures {
-    correlation: f64,
-    estimate_rms_relative: f64,
-    tracking_rms_relative: f64,
-    final_true_force: f64,
-    near_singular_samples: usize,
-    /// Every sample of the run, for the comparison with the reference controller's trace.
-    series: ForceSeries,
-}
+/// The generated controller as the force law of the runtime's scenarios.
+struct GeneratedLaw(GeneratedController);
 
-/// Per-sample outputs of one closed-loop run.
-#[derive(Default)]
-struct ForceSeries {
-    /// Name of the force axis (`x`, `y`, `z`), as the trace's columns spell it.
-    axis: String,
-    /// Estimated contact force along the force axis, N.
-    estimate: Vec<f64>,
-    /// True contact force along the force axis, N.
-    truth: Vec<f64>,
-    /// Current reference of each joint (outer index), A.
-    currents: Vec<Vec<f64>>,
-}
-
-fn run_generated(
-    file: &str,
-    profile: force::Profile,
-    duration: f64,
-    realistic_sensors: bool,
-) -> ForceFigures {
-    let (model, source_map) = compile_model(&model_text(file));
-    let arm_ir = manipulator(&model);
-    let arm = Arm::new(arm_ir);
-    let gains = arm_ir.force.as_ref().expect("force controller");
-    let estimator = arm_ir
-        .observers
-        .reaction_torque
-        .as_ref()
-        .expect("estimator");
-    let force_axis = *gains
-        .force_axes
-        .iter()
-        .find(|axis| matches!(axis, TaskAxis::X | TaskAxis::Y | TaskAxis::Z))
-        .expect("a translational force axis");
-    let axes = task_axes(gains);
-    let force_row = force_axis.jacobian_row();
-    let force_index = axes
-        .iter()
-        .position(|&axis| axis == force_axis)
-        .expect("force axis is a task row");
-    let initial_positions = force::working_configuration(&arm, arm_ir, &axes);
-    let (initial_tool_position, initial_rotation) = arm.tool_pose(&initial_positions);
-    let lowest_bandwidth = estimator
-        .bandwidth
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
-    let wall = force::wall_for(
-        force_row,
-        &initial_tool_position,
-        lowest_bandwidth,
-        gains.kf,
-    );
-    let moving_row = gains
-        .position_axes
-        .iter()
-        .copied()
-        .filter(|axis| matches!(axis, TaskAxis::X | TaskAxis::Y | TaskAxis::Z))
-        .min()
-        .map(|axis| axis.jacobian_row());
-    let mut simulation = ArmSimulation::new(
-        &arm,
-        &initial_positions,
-        model.sample_time,
-        realistic_sensors,
-        SEED,
-    );
-    simulation.set_wall(Some(wall));
-    let mut controller = GeneratedController::start(&model, &source_map, Float::F64);
-    let rotation_rows: [[f64; 3]; 3] =
-        std::array::from_fn(|row| std::array::from_fn(|column| initial_rotation[(row, column)]));
-    let window_start = force::error_window_start(profile);
-    let correlation_start = force::correlation_window_start(profile);
-    let (mut estimates, mut truths) = (Vec::new(), Vec::new());
-    let (mut steady_estimates, mut steady_truths, mut steady_commands) =
-        (Vec::new(), Vec::new(), Vec::new());
-    let mut near_singular_samples = 0;
-    let mut final_true_force = 0.0;
-    let mut series = ForceSeries {
-        axis: force_axis.name().to_owned(),
-        currents: vec![Vec::new(); arm_ir.joints.len()],
-        ..ForceSeries::default()
-    };
-    let total_steps = (duration / model.sample_time).round() as usize;
-    for step in 0..total_steps {
-        let time = step as f64 * model.sample_time;
-        let measurement = simulation.measure();
-        let mut position_command = initial_tool_position;
-        if let (force::Profile::Step, Some(row)) = (profile, moving_row) {
-            position_command[row] += force::POSITION_MOVE
-                * force::smooth_unit_step((time - force::MOVE_START) / force::MOVE_DURATION);
-        }
-        let force_command = -force::force_magnitude(profile, time);
-        let mut force_vector = [0.0; 6];
-        force_vector[force_row] = force_command;
-        let output = controller.step(
+impl force::ForceLaw for GeneratedLaw {
+    fn step(
+        &mut self,
+        measurement: &JointMeasurement,
+        reference: &TaskReference,
+    ) -> ForceControlOutput {
+        let rotation_rows: [[f64; 3]; 3] = std::array::from_fn(|row| {
+            std::array::from_fn(|column| reference.rotation[(row, column)])
+        });
+        let position = reference.position;
+        let output = self.0.step(
             &measurement.positions,
             &measurement.velocities,
             &measurement.currents,
-            &[position_command.x, position_command.y, position_command.z],
+            &[position.x, position.y, position.z],
             &rotation_rows,
-            &force_vector,
+            &std::array::from_fn(|row| reference.force[row]),
         );
-        let contact = simulation.tool_contact_force()[force_row];
-        near_singular_samples += usize::from(output.near_singular);
-        if time >= correlation_start {
-            estimates.push(output.force_estimate[force_index]);
-            truths.push(contact);
+        ForceControlOutput {
+            current_reference: DVector::from_vec(output.current_reference),
+            disturbance: DVector::from_vec(output.disturbance),
+            torque_estimate: TorqueEstimate {
+                external_torque: DVector::from_vec(output.external_torque),
+                acceleration: DVector::from_vec(output.acceleration_estimate),
+            },
+            force_estimate: DVector::from_vec(output.force_estimate),
+            near_singular: output.near_singular,
         }
-        if time >= window_start {
-            steady_estimates.push(output.force_estimate[force_index]);
-            steady_truths.push(contact);
-            steady_commands.push(force_command);
-        }
-        final_true_force = contact;
-        series.estimate.push(output.force_estimate[force_index]);
-        series.truth.push(contact);
-        for (joint, current) in series.currents.iter_mut().zip(&output.current_reference) {
-            joint.push(*current);
-        }
-        simulation
-            .advance(&DVector::from_vec(output.current_reference))
-            .expect("the closed loop stays finite");
-    }
-    let amplitude = profile.amplitude();
-    ForceFigures {
-        correlation: correlation(&estimates, &truths),
-        estimate_rms_relative: rms_error(&steady_estimates, &steady_truths) / amplitude,
-        tracking_rms_relative: rms_error(&steady_truths, &steady_commands) / amplitude,
-        final_true_force,
-        near_singular_samples,
-        series,
     }
 }
 
-/// What the runtime's own scenario measured with its reference controller.
-struct ReferenceRun {
-    correlation: f64,
-    estimate_rms_relative: f64,
-    tracking_rms_relative: f64,
-    /// The scenario's trace, with the columns [`ForceSeries`] holds.
-    trace: Trace,
-}
-
-/// The runtime's own scenario with its reference controller, same seed and sensors.
-fn run_reference(file: &str, scenario: &str, realistic_sensors: bool) -> ReferenceRun {
-    let (model, _) = compile_model(&model_text(file));
-    let outcome = scenarios::run(
-        &model,
-        manipulator(&model),
-        scenario,
-        &RunOptions {
-            duration: None,
-            realistic_sensors,
-            seed: SEED,
-            progress: None,
-        },
-    )
-    .expect("the scenario runs");
-    let figure = |name: &str| {
-        *outcome
-            .summary
-            .get(name)
-            .unwrap_or_else(|| panic!("summary has {name}"))
-    };
-    ReferenceRun {
-        correlation: figure("force_correlation"),
-        estimate_rms_relative: figure("force_estimate_rms_error_relative"),
-        tracking_rms_relative: figure("force_tracking_rms_error_relative"),
-        trace: outcome.trace,
-    }
+/// A summary figure of a scenario run.
+fn figure(outcome: &Outcome, name: &str) -> f64 {
+    *outcome
+        .summary
+        .get(name)
+        .unwrap_or_else(|| panic!("the summary has {name}"))
 }
 
 /// Lowest accepted correlation of estimated and true contact force.
@@ -234,110 +91,111 @@ fn tracking_rms_bound(profile: force::Profile) -> f64 {
     }
 }
 /// Largest difference of a sample of the generated and the reference closed loop, ÷ the peak
-/// of that series over the run. Both run the same law in f64 in a different order of
-/// operations; measured at most 3.5e-11 (the true force of the three-joint sine; the estimates
-/// and currents within 4e-13), so the bound leaves a factor of about 30.
+/// of that trace column over the run. Both run the same law in f64 in a different order of
+/// operations; measured at most 3.5e-11 (the true force of the three-joint sine; the estimates,
+/// commands and measurements within 8e-13), so the bound leaves a factor of about 30.
 const LOCKSTEP_TOLERANCE: f64 = 1e-9;
+/// The same for the simulated plant's true joint positions and velocities
+/// (`<joint>.position_true`, `<joint>.velocity_true`): pressed against the wall the joints
+/// barely move (peaks down to 0.014 rad and 0.0011 rad/s), so the integrated rounding
+/// differences are large against the peak: measured at most 5.9e-10 (the elbow velocity of the
+/// three-joint sine); the bound leaves a factor of 17.
+const TRUE_JOINT_STATE_TOLERANCE: f64 = 1e-8;
 
-/// Compares every series of the generated run with the reference trace's column of it.
-fn assert_lockstep(label: &str, generated: &ForceSeries, reference: &Trace) {
-    let force_axis = &generated.axis;
-    let column = |name: &str| {
-        reference
-            .column(name)
-            .unwrap_or_else(|| panic!("the reference trace has no column {name}"))
+/// Compares every column of the generated run's trace with the reference run's, sample by
+/// sample: to [`LOCKSTEP_TOLERANCE`] (or [`TRUE_JOINT_STATE_TOLERANCE`]) of its peak, or
+/// exactly for a column that is zero throughout (the singularity flag, the out-of-plane
+/// coordinate of a planar arm).
+fn assert_same_trace(label: &str, generated: &Trace, reference: &Trace) {
+    let names = |trace: &Trace| -> Vec<String> {
+        trace
+            .columns()
+            .iter()
+            .map(|column| column.name.clone())
+            .collect()
     };
-    let mut pairs = vec![
-        (format!("force_{force_axis}_estimate"), &generated.estimate),
-        (format!("force_{force_axis}_true"), &generated.truth),
-    ];
-    // The reference trace names its commanded currents `<joint>.current_reference`, in joint
-    // order.
-    let current_columns: Vec<&str> = reference
-        .columns()
-        .iter()
-        .map(|column| column.name.as_str())
-        .filter(|name| name.ends_with(".current_reference"))
-        .collect();
-    assert_eq!(
-        current_columns.len(),
-        generated.currents.len(),
-        "{label}: one commanded-current column per joint"
-    );
-    for (name, currents) in current_columns.into_iter().zip(&generated.currents) {
-        pairs.push((name.to_owned(), currents));
-    }
-    for (name, series) in pairs {
-        assert_agrees_to_peak_fraction(
-            &format!("{label}: {name}"),
-            series,
-            &column(&name),
-            LOCKSTEP_TOLERANCE,
+    assert_eq!(names(generated), names(reference), "{label}: trace columns");
+    for name in names(reference) {
+        let (ours, theirs) = (
+            generated.column(&name).unwrap_or_default(),
+            reference.column(&name).unwrap_or_default(),
         );
+        if theirs.iter().all(|value| *value == 0.0) {
+            assert_eq!(
+                ours, theirs,
+                "{label}: {name} is zero throughout in the reference"
+            );
+        } else {
+            let tolerance = if name.ends_with(".position_true") || name.ends_with(".velocity_true")
+            {
+                TRUE_JOINT_STATE_TOLERANCE
+            } else {
+                LOCKSTEP_TOLERANCE
+            };
+            assert_agrees_to_peak_fraction(&format!("{label}: {name}"), &ours, &theirs, tolerance);
+        }
     }
 }
 
-/// Runs the generated controller and the runtime's reference in the scenario of `profile` and
-/// asserts the targets.
+/// Runs the scenario of `profile` with the runtime's reference controller and with the
+/// generated one, and asserts the targets and the agreement of the two runs.
 fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
-    let (scenario, duration) = match profile {
-        force::Profile::Step => ("force-step", force::STEP_DEFAULT_DURATION),
-        force::Profile::Sine => ("force-sine", force::SINE_DEFAULT_DURATION),
+    let scenario = match profile {
+        force::Profile::Step => scenarios::FORCE_STEP.name,
+        force::Profile::Sine => scenarios::FORCE_SINE.name,
     };
-    let generated = run_generated(file, profile, duration, realistic_sensors);
-    let reference = run_reference(file, scenario, realistic_sensors);
+    let (model, source_map) = compile_model(&model_text(file));
+    let arm = manipulator(&model);
+    let options = RunOptions {
+        duration: None,
+        realistic_sensors,
+        seed: SEED,
+        progress: None,
+    };
+    let reference = scenarios::run(&model, arm, scenario, &options).expect("the scenario runs");
+    let mut law = GeneratedLaw(GeneratedController::start(&model, &source_map, Float::F64));
+    let generated = scenarios::run_with_force_law(&model, arm, scenario, &options, &mut law)
+        .expect("the scenario runs with the generated controller");
     let label = format!("{file} {scenario} (realistic sensors: {realistic_sensors})");
+    let [correlation, estimate_rms, tracking_rms] = [
+        "force_correlation",
+        "force_estimate_rms_error_relative",
+        "force_tracking_rms_error_relative",
+    ]
+    .map(|name| (figure(&generated, name), figure(&reference, name)));
+    let near_singular = figure(&generated, "near_singular_fraction");
     let figures = format!(
         "{label}: generated controller: correlation {:.5}, estimate RMS error {:.3} % of the \
-         amplitude, tracking RMS error {:.3} %, final true force {:.3} N, {} near-singular \
-         samples; runtime reference controller: correlation {:.5}, estimate RMS error {:.3} %, \
-         tracking RMS error {:.3} %",
-        generated.correlation,
-        100.0 * generated.estimate_rms_relative,
-        100.0 * generated.tracking_rms_relative,
-        generated.final_true_force,
-        generated.near_singular_samples,
-        reference.correlation,
-        100.0 * reference.estimate_rms_relative,
-        100.0 * reference.tracking_rms_relative,
+         amplitude, tracking RMS error {:.3} %, near-singular fraction {near_singular}; runtime \
+         reference controller: correlation {:.5}, estimate RMS error {:.3} %, tracking RMS \
+         error {:.3} %",
+        correlation.0,
+        100.0 * estimate_rms.0,
+        100.0 * tracking_rms.0,
+        correlation.1,
+        100.0 * estimate_rms.1,
+        100.0 * tracking_rms.1,
     );
     println!("{figures}");
-    assert!(generated.correlation >= CORRELATION_TARGET, "{figures}");
-    assert!(
-        generated.estimate_rms_relative <= ESTIMATE_RMS_TARGET,
-        "{figures}"
-    );
-    assert!(
-        generated.tracking_rms_relative <= tracking_rms_bound(profile),
-        "{figures}"
-    );
+    assert!(correlation.0 >= CORRELATION_TARGET, "{figures}");
+    assert!(estimate_rms.0 <= ESTIMATE_RMS_TARGET, "{figures}");
+    assert!(tracking_rms.0 <= tracking_rms_bound(profile), "{figures}");
     if profile == force::Profile::Step {
         // The force loop holds the commanded 10 N at the end of the step.
+        let final_force = figure(&generated, "final_force_true_n");
         assert!(
-            (generated.final_true_force + force::FORCE_LEVEL).abs() < 0.05 * force::FORCE_LEVEL,
-            "{label}: final force {}",
-            generated.final_true_force
+            (final_force + force::FORCE_LEVEL).abs() < 0.05 * force::FORCE_LEVEL,
+            "{label}: final force {final_force}"
         );
     }
-    assert_eq!(
-        generated.near_singular_samples, 0,
-        "the working pose is regular"
-    );
+    assert_eq!(near_singular, 0.0, "the working pose is regular");
     // Same law, same sensors and seed: the closed loops coincide up to rounding, sample by
     // sample, and so do their figures.
-    assert_lockstep(&label, &generated.series, &reference.trace);
-    for (what, ours, theirs) in [
-        ("correlation", generated.correlation, reference.correlation),
-        (
-            "estimate RMS error",
-            generated.estimate_rms_relative,
-            reference.estimate_rms_relative,
-        ),
-        (
-            "tracking RMS error",
-            generated.tracking_rms_relative,
-            reference.tracking_rms_relative,
-        ),
+    assert_same_trace(&label, &generated.trace, &reference.trace);
+    for (what, (ours, theirs)) in [
+        ("correlation", correlation),
+        ("estimate RMS error", estimate_rms),
+        ("tracking RMS error", tracking_rms),
     ] {
         assert!(
             (ours - theirs).abs() < 1e-6,

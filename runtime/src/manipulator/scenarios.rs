@@ -27,6 +27,8 @@
 //!
 //! The simulated plant may be another model's of the same structure (`plantc simulate
 //! --truth`, [`run_against`]); observers, controllers and every experiment come from the model.
+//! A force scenario can also close its loop with another implementation of the model's force
+//! law than the runtime's ([`run_with_force_law`]), through the very same set-up.
 //!
 //! A model runs the subset [`list_for`] returns: constant-velocity tests, sweeps, joint steps
 //! and the trajectory need a disturbance observer and an acceleration controller, force scenarios a force controller, a torque
@@ -217,6 +219,73 @@ pub fn run_against(
     name: &str,
     options: &RunOptions,
 ) -> Result<Outcome, ScenarioError> {
+    let duration = checked_duration(model, arm, name, options)?;
+    let arms = Arms {
+        model: &Arm::new(arm),
+        truth: &Arm::new(true_arm),
+    };
+    if let Some(joint_idx) = CONSTANT_VELOCITY_NAMES
+        .iter()
+        .position(|&known| known == name)
+    {
+        return constant_velocity::run(model, arms, arm, joint_idx, duration, options);
+    }
+    if let Some(joint_idx) = SWEEP_NAMES.iter().position(|&known| known == name) {
+        return velocity_sweep::run(model, arms, arm, joint_idx, duration, options);
+    }
+    if let Some(joint_idx) = STEP_NAMES.iter().position(|&known| known == name) {
+        return joint_step::run(model, arms, arm, joint_idx, duration, options);
+    }
+    if name == TRAJECTORY.name {
+        return trajectory::run(model, arms, arm, duration, options);
+    }
+    let profile = if name == FORCE_STEP.name {
+        force::Profile::Step
+    } else {
+        force::Profile::Sine
+    };
+    force::run(model, arms, arm, profile, duration, options)
+}
+
+/// Runs the force scenario `name` (`force-step` or `force-sine`) on `arm` exactly as [`run`]
+/// does, but with `law` closing the loop instead of the runtime's reference controller: the
+/// hook through which another implementation of the model's hybrid force/position law (the
+/// generated `Controller`) runs the very same set-up, so that its trace can be compared with
+/// the reference run's sample by sample (see [`force::ForceLaw`]).
+pub fn run_with_force_law(
+    model: &Model,
+    arm: &Manipulator,
+    name: &str,
+    options: &RunOptions,
+    law: &mut dyn force::ForceLaw,
+) -> Result<Outcome, ScenarioError> {
+    let duration = checked_duration(model, arm, name, options)?;
+    let profile = if name == FORCE_STEP.name {
+        force::Profile::Step
+    } else if name == FORCE_SINE.name {
+        force::Profile::Sine
+    } else {
+        return Err(ScenarioError::Unsupported(format!(
+            "`{name}` is not a force scenario; a force law runs `{}` or `{}`",
+            FORCE_STEP.name, FORCE_SINE.name
+        )));
+    };
+    let model_arm = Arm::new(arm);
+    let arms = Arms {
+        model: &model_arm,
+        truth: &model_arm,
+    };
+    force::run_with(model, arms, arm, profile, duration, options, law)
+}
+
+/// The duration scenario `name` runs for on `arm`: the option's, or the model's default;
+/// an error if `arm` cannot run `name` or the duration is out of range.
+fn checked_duration(
+    model: &Model,
+    arm: &Manipulator,
+    name: &str,
+    options: &RunOptions,
+) -> Result<f64, ScenarioError> {
     let available = list_for(arm);
     let Some(info) = available.iter().find(|info| info.name == name) else {
         let known_anywhere = list().iter().any(|info| info.name == name);
@@ -251,31 +320,7 @@ pub fn run_against(
             10.0 * model.sample_time
         )));
     }
-    let arms = Arms {
-        model: &Arm::new(arm),
-        truth: &Arm::new(true_arm),
-    };
-    if let Some(joint_idx) = CONSTANT_VELOCITY_NAMES
-        .iter()
-        .position(|&known| known == name)
-    {
-        return constant_velocity::run(model, arms, arm, joint_idx, duration, options);
-    }
-    if let Some(joint_idx) = SWEEP_NAMES.iter().position(|&known| known == name) {
-        return velocity_sweep::run(model, arms, arm, joint_idx, duration, options);
-    }
-    if let Some(joint_idx) = STEP_NAMES.iter().position(|&known| known == name) {
-        return joint_step::run(model, arms, arm, joint_idx, duration, options);
-    }
-    if name == TRAJECTORY.name {
-        return trajectory::run(model, arms, arm, duration, options);
-    }
-    let profile = if name == FORCE_STEP.name {
-        force::Profile::Step
-    } else {
-        force::Profile::Sine
-    };
-    force::run(model, arms, arm, profile, duration, options)
+    Ok(duration)
 }
 
 /// The arm the controllers are built from and the arm that is simulated.

@@ -43,7 +43,10 @@ use super::{
     Arms, joint_columns, joint_row, numerical_failure, report_progress, trace_with_columns,
 };
 use crate::manipulator::Arm;
-use crate::manipulator::control::{HybridForceController, TaskReference, task_axes, task_jacobian};
+use crate::manipulator::control::{
+    ForceControlOutput, HybridForceController, JointMeasurement, TaskReference, task_axes,
+    task_jacobian,
+};
 use crate::manipulator::environment::Wall;
 use crate::manipulator::simulation::ArmSimulation;
 use crate::metrics::{correlation, max_abs_error, rms, rms_error, step_response};
@@ -196,7 +199,42 @@ pub fn wall_for(
     }
 }
 
-/// Runs `force-step` or `force-sine` for `duration` seconds.
+/// The hybrid force/position law a force scenario closes its loop with, called once per
+/// period with that period's measurement and task reference.
+///
+/// `plantc simulate` runs the runtime's [`HybridForceController`] ([`run`]); another
+/// implementation of the model's law (the generated `Controller`, in the tests) runs through
+/// the very same set-up, sensors and trace with [`run_with`], so the two closed loops can be
+/// compared sample by sample. The scenario records and applies the output's
+/// `current_reference`, `force_estimate` (on the task rows of [`task_axes`], in that order)
+/// and `near_singular`.
+pub trait ForceLaw {
+    /// One control period.
+    fn step(
+        &mut self,
+        measurement: &JointMeasurement,
+        reference: &TaskReference,
+    ) -> ForceControlOutput;
+}
+
+/// The runtime's reference controller of the model's arm, as a [`ForceLaw`].
+struct ReferenceLaw<'a> {
+    arm: &'a Arm,
+    controller: HybridForceController,
+}
+
+impl ForceLaw for ReferenceLaw<'_> {
+    fn step(
+        &mut self,
+        measurement: &JointMeasurement,
+        reference: &TaskReference,
+    ) -> ForceControlOutput {
+        self.controller.step(self.arm, measurement, reference)
+    }
+}
+
+/// Runs `force-step` or `force-sine` for `duration` seconds with the runtime's reference
+/// controller.
 pub fn run(
     model: &Model,
     arms: Arms<'_>,
@@ -204,6 +242,33 @@ pub fn run(
     profile: Profile,
     duration: f64,
     options: &RunOptions,
+) -> Result<Outcome, ScenarioError> {
+    let controller = HybridForceController::new(model, arms.model, manipulator)
+        .map_err(|missing| ScenarioError::Unsupported(format!("the model has no {}", missing.0)))?;
+    let mut law = ReferenceLaw {
+        arm: arms.model,
+        controller,
+    };
+    run_with(
+        model,
+        arms,
+        manipulator,
+        profile,
+        duration,
+        options,
+        &mut law,
+    )
+}
+
+/// [`run`] with `law` in place of the runtime's reference controller (see [`ForceLaw`]).
+pub fn run_with(
+    model: &Model,
+    arms: Arms<'_>,
+    manipulator: &Manipulator,
+    profile: Profile,
+    duration: f64,
+    options: &RunOptions,
+    law: &mut dyn ForceLaw,
 ) -> Result<Outcome, ScenarioError> {
     let unsupported =
         |what: &str| ScenarioError::Unsupported(format!("force scenarios need {what}"));
@@ -225,8 +290,6 @@ pub fn run(
         return Err(unsupported("a positive force gain kf"));
     }
     let arm = arms.model;
-    let mut controller = HybridForceController::new(model, arm, manipulator)
-        .map_err(|missing| ScenarioError::Unsupported(format!("the model has no {}", missing.0)))?;
     let axes = task_axes(gains);
     let initial_positions = working_configuration(arm, manipulator, &axes);
     let (initial_tool_position, initial_tool_rotation) = arm.tool_pose(&initial_positions);
@@ -306,7 +369,7 @@ pub fn run(
             rotation: initial_tool_rotation,
             force: force_vector,
         };
-        let output = controller.step(arm, &measurement, &reference);
+        let output = law.step(&measurement, &reference);
         let true_positions = simulation.positions();
         let true_velocities = simulation.velocities();
         let (tool_position, _) = arms.truth.tool_pose(&true_positions);
