@@ -1,12 +1,12 @@
-//! Support for the generated-controller tests: compiles a manipulator model's generated
-//! module (dynamics, observers and the hybrid force/position `Controller`) with `rustc` into a
-//! small driver program and steps it over a pipe, one control period per line.
-//!
-//! Why a separate program: the tests must also run on model variants that are not in
-//! `models/` (Tustin discretisation, rotational position axes), which the build script does
-//! not generate, and they check that the generated module compiles as a `no_std` library
-//! without warnings. Numbers cross the pipe as the hexadecimal bits of `f64` values, so the
-//! transport is exact.
+//! Support for the generated-controller tests: every generated hybrid force/position
+//! `Controller` they drive is a [`ControllerUnderTest`]. For a model of `models/` it is the
+//! code the build script compiled into the test crate ([`compiled_controller!`]); for a model
+//! variant that is not in `models/` (Tustin discretisation, rotational position axes), which
+//! the build script does not generate, [`GeneratedController`] compiles the model's generated
+//! module (dynamics, observers and `Controller`) with `rustc` into a small driver program and
+//! steps it over a pipe, one control period per line. [`compile_as_no_std_library`] checks
+//! that the generated module compiles as a `no_std` library without warnings. Numbers cross
+//! the pipe as the hexadecimal bits of `f64` values, so the transport is exact.
 //!
 //! Protocol, one line each way per call: `step <3·DOF + 18 hex words>` (positions,
 //! velocities, currents, tool position command, row-major rotation command, force command)
@@ -16,7 +16,7 @@
 //!
 //! Included as a module by the `manipulator_control_*` tests; compiled on its own it is an
 //! empty test crate.
-#![allow(dead_code)]
+#![allow(dead_code, unused_macros)]
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
@@ -188,6 +188,78 @@ pub struct GeneratedOutput {
     pub near_singular: bool,
 }
 
+/// A generated hybrid `Controller`, driven in double precision (a single-precision controller
+/// takes the inputs rounded to `f32` and returns its outputs widened).
+pub trait ControllerUnderTest {
+    /// `Controller::reset`.
+    fn reset(&mut self);
+
+    /// `Controller::step` on the given inputs.
+    fn step(
+        &mut self,
+        positions: &[f64],
+        velocities: &[f64],
+        currents: &[f64],
+        tool_position: &[f64; 3],
+        rotation_rows: &[[f64; 3]; 3],
+        force: &[f64; 6],
+    ) -> GeneratedOutput;
+}
+
+/// The `Controller` the build script compiled into the test crate for a model of `models/`,
+/// as a [`ControllerUnderTest`]: `compiled_controller!(generated::two_link_arm, f64)` or
+/// `compiled_controller!(generated_f32::two_link_arm, f32)`, the precision the module's.
+macro_rules! compiled_controller {
+    ($parent:ident :: $module:ident, $float:ty) => {{
+        use plantc_tests::$parent::$module as generated;
+        type F = $float;
+        struct CompiledIn(generated::Controller);
+        impl manipulator_control_driver::ControllerUnderTest for CompiledIn {
+            fn reset(&mut self) {
+                self.0.reset();
+            }
+
+            fn step(
+                &mut self,
+                positions: &[f64],
+                velocities: &[f64],
+                currents: &[f64],
+                tool_position: &[f64; 3],
+                rotation_rows: &[[f64; 3]; 3],
+                force: &[f64; 6],
+            ) -> manipulator_control_driver::GeneratedOutput {
+                let joints = |values: &[f64]| -> [F; generated::DOF] {
+                    ::std::array::from_fn(|joint| values[joint] as F)
+                };
+                let measurement = generated::Measurement {
+                    positions: joints(positions),
+                    velocities: joints(velocities),
+                    currents: joints(currents),
+                };
+                let reference = generated::Reference {
+                    position: tool_position.map(|value| value as F),
+                    rotation: rotation_rows.map(|row| row.map(|value| value as F)),
+                    force: force.map(|value| value as F),
+                };
+                let output = self.0.step(&measurement, &reference);
+                let widen = |values: &[F]| -> Vec<f64> {
+                    values.iter().map(|value| f64::from(*value)).collect()
+                };
+                manipulator_control_driver::GeneratedOutput {
+                    current_reference: widen(&output.current_reference),
+                    disturbance: widen(&output.disturbance),
+                    external_torque: widen(&output.external_torque),
+                    acceleration_estimate: widen(&output.acceleration_estimate),
+                    acceleration_reference: widen(&output.acceleration_reference),
+                    force_estimate: widen(&output.force_estimate),
+                    near_singular: output.near_singular,
+                }
+            }
+        }
+        CompiledIn(generated::Controller::new())
+    }};
+}
+
 /// A running driver program around one generated `Controller`.
 pub struct GeneratedController {
     child: Child,
@@ -249,14 +321,14 @@ impl GeneratedController {
         assert!(!answer.is_empty(), "the driver stopped");
         answer
     }
+}
 
-    /// `Controller::reset`.
-    pub fn reset(&mut self) {
+impl ControllerUnderTest for GeneratedController {
+    fn reset(&mut self) {
         assert_eq!(self.exchange("reset").trim(), "ok");
     }
 
-    /// `Controller::step` on the given inputs.
-    pub fn step(
+    fn step(
         &mut self,
         positions: &[f64],
         velocities: &[f64],

@@ -17,11 +17,11 @@
 //! scenario (same seed, same sensors): the generated controller is the same law, so the two
 //! traces coincide up to rounding, sample by sample in every column, and so do the figures.
 
+#[macro_use]
 mod manipulator_control_driver;
 
-use manipulator_control_driver::{GeneratedController, compile_model, manipulator, model_text};
+use manipulator_control_driver::{ControllerUnderTest, compile_model, manipulator, model_text};
 use nalgebra::DVector;
-use plantc_codegen::Float;
 use plantc_runtime::manipulator::control::{ForceControlOutput, JointMeasurement, TaskReference};
 use plantc_runtime::manipulator::observers::TorqueEstimate;
 use plantc_runtime::manipulator::scenarios::{self, force};
@@ -32,10 +32,11 @@ use plantc_tests::compare::assert_agrees_to_peak_fraction;
 /// Seed of the sensor noise.
 const SEED: u64 = 7;
 
-/// The generated controller as the force law of the runtime's scenarios.
-struct GeneratedLaw(GeneratedController);
+/// The generated controller (the code the build script compiled into the test crate) as the
+/// force law of the runtime's scenarios.
+struct GeneratedLaw<C>(C);
 
-impl force::ForceLaw for GeneratedLaw {
+impl<C: ControllerUnderTest> force::ForceLaw for GeneratedLaw<C> {
     fn step(
         &mut self,
         measurement: &JointMeasurement,
@@ -137,14 +138,20 @@ fn assert_same_trace(label: &str, generated: &Trace, reference: &Trace) {
     }
 }
 
-/// Runs the scenario of `profile` with the runtime's reference controller and with the
-/// generated one, and asserts the targets and the agreement of the two runs.
-fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
+/// Runs the scenario of `profile` with the runtime's reference controller and with `generated`,
+/// the generated controller of the model in `file`, and asserts the targets and the agreement
+/// of the two runs.
+fn check(
+    file: &str,
+    profile: force::Profile,
+    realistic_sensors: bool,
+    generated: impl ControllerUnderTest,
+) {
     let scenario = match profile {
         force::Profile::Step => scenarios::FORCE_STEP.name,
         force::Profile::Sine => scenarios::FORCE_SINE.name,
     };
-    let (model, source_map) = compile_model(&model_text(file));
+    let (model, _) = compile_model(&model_text(file));
     let arm = manipulator(&model);
     let options = RunOptions {
         duration: None,
@@ -153,7 +160,7 @@ fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
         progress: None,
     };
     let reference = scenarios::run(&model, arm, scenario, &options).expect("the scenario runs");
-    let mut law = GeneratedLaw(GeneratedController::start(&model, &source_map, Float::F64));
+    let mut law = GeneratedLaw(generated);
     let generated = scenarios::run_with_force_law(&model, arm, scenario, &options, &mut law)
         .expect("the scenario runs with the generated controller");
     let label = format!("{file} {scenario} (realistic sensors: {realistic_sensors})");
@@ -208,7 +215,12 @@ fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
 /// tracking RMS error 0.088 %.
 #[test]
 fn two_link_arm_force_step_with_the_generated_controller() {
-    check("two-link-arm.plant", force::Profile::Step, true);
+    check(
+        "two-link-arm.plant",
+        force::Profile::Step,
+        true,
+        compiled_controller!(generated::two_link_arm, f64),
+    );
 }
 
 /// Sine, realistic sensors. Measured: correlation 0.9994, RMS error 2.47 % of the 5 N
@@ -216,26 +228,46 @@ fn two_link_arm_force_step_with_the_generated_controller() {
 /// tracking RMS error 12.7 %.
 #[test]
 fn two_link_arm_force_sine_with_the_generated_controller() {
-    check("two-link-arm.plant", force::Profile::Sine, true);
+    check(
+        "two-link-arm.plant",
+        force::Profile::Sine,
+        true,
+        compiled_controller!(generated::two_link_arm, f64),
+    );
 }
 
 /// Sine, ideal sensors. Measured: correlation 0.9994, RMS error 2.40 %, tracking
 /// RMS error 12.7 %.
 #[test]
 fn two_link_arm_force_sine_with_ideal_sensors_meets_the_targets() {
-    check("two-link-arm.plant", force::Profile::Sine, false);
+    check(
+        "two-link-arm.plant",
+        force::Profile::Sine,
+        false,
+        compiled_controller!(generated::two_link_arm, f64),
+    );
 }
 
 /// Step on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9977,
 /// RMS error 0.60 %, tracking RMS error 0.035 %.
 #[test]
 fn three_dof_direct_drive_force_step_with_the_generated_controller() {
-    check("three-dof-direct-drive.plant", force::Profile::Step, true);
+    check(
+        "three-dof-direct-drive.plant",
+        force::Profile::Step,
+        true,
+        compiled_controller!(generated::three_dof_direct_drive, f64),
+    );
 }
 
 /// Sine on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9992,
 /// RMS error 2.76 %, tracking RMS error 17.2 %.
 #[test]
 fn three_dof_direct_drive_force_sine_with_the_generated_controller() {
-    check("three-dof-direct-drive.plant", force::Profile::Sine, true);
+    check(
+        "three-dof-direct-drive.plant",
+        force::Profile::Sine,
+        true,
+        compiled_controller!(generated::three_dof_direct_drive, f64),
+    );
 }

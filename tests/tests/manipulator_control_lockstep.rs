@@ -10,15 +10,17 @@
 //! largest |value| that component takes over the run)`, so that a component passing through
 //! zero is not held to an absolute 1e-9·0.
 //!
-//! Models: the two models of `models/` with a force controller, plus variants of the two-link
-//! arm with Tustin discretisation and a rotational position axis, so that every emitted branch
-//! (ZOH/Tustin banks, force/translation/rotation rows) is covered.
+//! Models: the two models of `models/` with a force controller (their code as the build script
+//! compiled it into the test crate), plus variants of the two-link arm with Tustin
+//! discretisation and a rotational position axis (generated and compiled by the test's driver),
+//! so that every emitted branch (ZOH/Tustin banks, force/translation/rotation rows) is covered.
 
+#[macro_use]
 mod manipulator_control_driver;
 
 use manipulator_control_driver::{
-    GeneratedController, GeneratedOutput, compile_as_no_std_library, compile_model,
-    generated_items, manipulator, model_text,
+    ControllerUnderTest, GeneratedController, GeneratedOutput, compile_as_no_std_library,
+    compile_model, generated_items, manipulator, model_text,
 };
 use nalgebra::{Rotation3, Vector3, Vector6};
 use plantc_codegen::Float;
@@ -91,15 +93,19 @@ struct LockstepReport {
     near_singular_samples: usize,
 }
 
-/// Runs `STEPS` random samples through both controllers, twice (with a `reset` between) and
-/// returns the worst relative disagreement.
-fn lockstep(model_source: &str, seed: u64) -> LockstepReport {
-    let (model, source_map) = compile_model(model_source);
+/// Runs `STEPS` random samples through the reference controller of the model `model_source`
+/// and its generated controller `generated`, twice (with a `reset` between) and returns the
+/// worst relative disagreement.
+fn lockstep(
+    model_source: &str,
+    seed: u64,
+    generated: &mut dyn ControllerUnderTest,
+) -> LockstepReport {
+    let (model, _) = compile_model(model_source);
     let arm_ir = manipulator(&model);
     let arm = Arm::new(arm_ir);
     let mut reference_controller =
         HybridForceController::new(&model, &arm, arm_ir).expect("the model has a force controller");
-    let mut generated = GeneratedController::start(&model, &source_map, Float::F64);
     let n = arm.dof();
     let mut random = ChaCha8Rng::seed_from_u64(seed);
     let mut samples: Vec<(NamedValues, NamedValues)> = Vec::new();
@@ -252,8 +258,13 @@ fn lockstep(model_source: &str, seed: u64) -> LockstepReport {
     }
 }
 
-fn check(name: &str, source: &str, seed: u64) -> LockstepReport {
-    let report = lockstep(source, seed);
+fn check(
+    name: &str,
+    source: &str,
+    seed: u64,
+    generated: &mut dyn ControllerUnderTest,
+) -> LockstepReport {
+    let report = lockstep(source, seed, generated);
     println!(
         "{name}: worst relative error {:.3e} ({}); {} saturated and {} unsaturated joint samples, \
          {} near-singular samples",
@@ -279,7 +290,12 @@ fn check(name: &str, source: &str, seed: u64) -> LockstepReport {
 
 #[test]
 fn two_link_arm_agrees_with_the_reference_controller() {
-    let report = check("two-link-arm", &model_text("two-link-arm.plant"), 1);
+    let report = check(
+        "two-link-arm",
+        &model_text("two-link-arm.plant"),
+        1,
+        &mut compiled_controller!(generated::two_link_arm, f64),
+    );
     // The pass from the stretched-out pose q = 0 raises the flag; the random pose does not.
     assert!(
         report.near_singular_samples > 0,
@@ -297,6 +313,7 @@ fn three_dof_direct_drive_agrees_with_the_reference_controller() {
         "three-dof-direct-drive",
         &model_text("three-dof-direct-drive.plant"),
         2,
+        &mut compiled_controller!(generated::three_dof_direct_drive, f64),
     );
 }
 
@@ -315,10 +332,13 @@ fn tustin_two_link_arm_without_force_damping_with_a_rotational_position_axis_agr
         !source.contains("force_damping ="),
         "the paper's law, K_vf = 0"
     );
+    // Not in `models/`, so not compiled into the test crate: generated and built here.
+    let (model, source_map) = compile_model(&source);
     let report = check(
         "two-link-arm (tustin, force x, position rz, no force damping)",
         &source,
         3,
+        &mut GeneratedController::start(&model, &source_map, Float::F64),
     );
     assert!(
         report.near_singular_samples > 0,
@@ -342,10 +362,10 @@ fn generated_controller_is_a_warning_free_no_std_library_in_both_precisions() {
 fn single_precision_controller_tracks_the_double_precision_one() {
     // Same inputs, f32 arithmetic: the outputs agree to single-precision accuracy (the
     // observers are stable filters, so rounding does not accumulate).
-    let (model, source_map) = compile_model(&model_text("two-link-arm.plant"));
+    let (model, _) = compile_model(&model_text("two-link-arm.plant"));
     let arm = Arm::new(manipulator(&model));
-    let mut double = GeneratedController::start(&model, &source_map, Float::F64);
-    let mut single = GeneratedController::start(&model, &source_map, Float::F32);
+    let mut double = compiled_controller!(generated::two_link_arm, f64);
+    let mut single = compiled_controller!(generated_f32::two_link_arm, f32);
     let mut random = ChaCha8Rng::seed_from_u64(4);
     let mut positions = vec![0.4, 1.1];
     let mut worst = 0.0_f64;
@@ -377,11 +397,10 @@ fn single_precision_controller_tracks_the_double_precision_one() {
 
 #[test]
 fn non_finite_position_holds_the_last_output_and_the_next_sample_continues() {
-    let (model, source_map) = compile_model(&model_text("two-link-arm.plant"));
-    let mut generated = GeneratedController::start(&model, &source_map, Float::F64);
+    let mut generated = compiled_controller!(generated::two_link_arm, f64);
     let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let force = [0.0, -5.0, 0.0, 0.0, 0.0, 0.0];
-    let regular_step = |controller: &mut GeneratedController, positions: &[f64]| {
+    let regular_step = |controller: &mut dyn ControllerUnderTest, positions: &[f64]| {
         controller.step(
             positions,
             &[0.1, -0.2],
