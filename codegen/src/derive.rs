@@ -93,10 +93,12 @@ pub fn derive_with_batch(
                 model_path: String::new(),
                 batch,
             };
-            let items = crate::manipulator::emit(model, arm, source_map, &options)?;
+            // One derivation of the dynamics serves the items and their operation counts.
+            let emission = crate::manipulator::emission(model, arm, source_map, &options)?;
             Derivation {
-                derived: Derived::Manipulator(items),
-                operation_counts: crate::manipulator::operation_counts(arm)
+                derived: Derived::Manipulator(emission.tokens),
+                operation_counts: emission
+                    .counts
                     .into_iter()
                     .map(|(function, count)| FunctionOperationCount {
                         function: function.to_owned(),

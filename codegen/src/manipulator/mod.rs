@@ -55,18 +55,39 @@ use crate::symbolic::{Evaluation, Node, count_operations, emit_body, reachable};
 use crate::{EmitOptions, Float};
 use friction::emit_friction;
 
-/// Emits the manipulator's dynamics terms.
-///
-/// Errors: an arm that breaks the IR's structural invariants (no joint, a link count that
-/// differs from the joint count, a tool on no link) is reported as an internal error, since the
-/// front end must have rejected it; parameters so large that a derived constant overflows
-/// double precision are reported as a user error at the model's name.
+/// Emitted manipulator items and the cost of its dynamics functions, from one derivation.
+pub struct ManipulatorEmission {
+    /// The items.
+    pub tokens: TokenStream,
+    /// Operation counts of every generated dynamics function, as [`operation_counts`] gives
+    /// them.
+    pub counts: Vec<(&'static str, OperationCount)>,
+}
+
+/// Emits the manipulator's dynamics terms, observers and controllers ([`emission`] without the
+/// operation counts).
 pub fn emit(
     model: &Model,
     arm: &Manipulator,
     source_map: &SourceMap,
     options: &EmitOptions,
 ) -> Result<TokenStream, Vec<Diagnostic>> {
+    emission(model, arm, source_map, options).map(|emission| emission.tokens)
+}
+
+/// Emits the manipulator's dynamics terms, observers and controllers, and counts the
+/// operations of the dynamics functions it derived for them.
+///
+/// Errors: an arm that breaks the IR's structural invariants (no joint, a link count that
+/// differs from the joint count, a tool on no link) is reported as an internal error, since the
+/// front end must have rejected it; parameters so large that a derived constant overflows
+/// double precision are reported as a user error at the model's name.
+pub fn emission(
+    model: &Model,
+    arm: &Manipulator,
+    source_map: &SourceMap,
+    options: &EmitOptions,
+) -> Result<ManipulatorEmission, Vec<Diagnostic>> {
     if arm.joints.is_empty()
         || arm.joints.len() != arm.links.len()
         || arm.tool.link.0 >= arm.links.len()
@@ -113,10 +134,13 @@ pub fn emit(
         crate::emit::human_number(model.sample_time)
     );
     let float = float_type(options.float);
-    Ok(quote! {
-        #[doc = #sample_time_doc]
-        pub const SAMPLE_TIME: #float = #sample_time;
-        #dynamics #observers #measurement #controller #hybrid_controller #fault_support
+    Ok(ManipulatorEmission {
+        tokens: quote! {
+            #[doc = #sample_time_doc]
+            pub const SAMPLE_TIME: #float = #sample_time;
+            #dynamics #observers #measurement #controller #hybrid_controller #fault_support
+        },
+        counts: counts_of(&derived),
     })
 }
 
@@ -188,12 +212,15 @@ fn has_non_finite_constant(derived: &SymbolicFunction) -> bool {
 /// operations per joint, is not a DAG function and is left out).
 pub fn operation_counts(arm: &Manipulator) -> Vec<(&'static str, OperationCount)> {
     let prepared = PreparedArm::new(arm);
-    DynamicsFunction::ALL
+    counts_of(&DynamicsFunction::ALL.map(|function| derive(&prepared, function)))
+}
+
+fn counts_of(derived: &[SymbolicFunction]) -> Vec<(&'static str, OperationCount)> {
+    derived
         .iter()
-        .map(|&function| {
-            let derived = derive(&prepared, function);
+        .map(|derived| {
             (
-                function.name(),
+                derived.function.name(),
                 count_operations(&derived.arena, &derived.outputs),
             )
         })

@@ -9,11 +9,19 @@ use std::fmt::Write as _;
 use plantc_dsl::ir::{JointObserver, Manipulator, Model};
 
 use super::joint_filters::{FilterBank, discrete_bank};
+use crate::chain::FunctionOperationCount;
 use crate::emit::human_number;
 
 /// "How to call it" (with the `*_batch` functions when `batch`), "Constants and where they
-/// come from" and "Operations per call".
-pub fn sections(model: &Model, arm: &Manipulator, crate_name: &str, batch: bool) -> String {
+/// come from" and "Operations per call" (`counts`, of the derivation the code was emitted
+/// from).
+pub fn sections(
+    model: &Model,
+    arm: &Manipulator,
+    counts: &[FunctionOperationCount],
+    crate_name: &str,
+    batch: bool,
+) -> String {
     let mut out = String::new();
     calling(&mut out, model, arm, crate_name);
     faults(&mut out, model, arm);
@@ -33,7 +41,7 @@ pub fn sections(model: &Model, arm: &Manipulator, crate_name: &str, batch: bool)
     }
     constants(&mut out, model, arm);
     let _ = writeln!(out, "## Operations per call\n");
-    for (function, count) in super::operation_counts(arm) {
+    for FunctionOperationCount { function, count } in counts {
         let _ = writeln!(
             out,
             "- `{function}`: {} flops ({} additions, {} multiplications, {} divisions, {} sin/cos)",
@@ -294,26 +302,30 @@ mod tests {
 
     #[test]
     fn readme_lists_the_observer_coefficients_gains_and_every_function() {
-        let (model, _) = two_link_arm();
+        let (model, source_map) = two_link_arm();
         let plantc_dsl::ir::Plant::Manipulator(arm) = &model.plant else {
             panic!("two-link arm is a manipulator");
         };
-        let text = sections(&model, arm, "two_link_arm", false);
+        let counts = crate::derive(&model, &source_map, crate::Float::F64)
+            .expect("derives")
+            .operation_counts;
+        let text = sections(&model, arm, &counts, "two_link_arm", false);
         // ZOH pole of the 200 rad/s observers at 1 ms, as printed in the generated code.
         let pole = format!("Phi = {:?}", (-200.0_f64 * 1e-3).exp());
         assert_eq!(text.matches(&pole).count(), 4, "{text}");
         assert!(text.contains("`force_damping` = 80.0 1/s"));
         assert!(text.contains("two_link_arm::Controller::new()"));
-        for (function, _) in crate::manipulator::operation_counts(arm) {
-            assert!(text.contains(&format!("- `{function}`: ")), "{function}");
+        for (function, count) in crate::manipulator::operation_counts(arm) {
+            let line = format!("- `{function}`: {} flops", count.flops());
+            assert!(text.contains(&line), "{line}");
         }
         assert_eq!(
             text,
-            sections(&model, arm, "two_link_arm", false),
+            sections(&model, arm, &counts, "two_link_arm", false),
             "deterministic"
         );
         assert!(!text.contains("_batch"));
-        let batched = sections(&model, arm, "two_link_arm", true);
+        let batched = sections(&model, arm, &counts, "two_link_arm", true);
         for function in crate::manipulator::batch::BATCH_FUNCTIONS {
             assert!(
                 batched.contains(&format!("`{}_batch`", function.name())),
