@@ -591,3 +591,59 @@ fn columns_of(series: &Series) -> Vec<&str> {
         _ => vec![series.column.as_str()],
     }
 }
+
+/// The runtime's own controller handed to the force-law hook reproduces `scenarios::run` bit
+/// for bit (the hook is the scenario's one loop, not a copy of it), and a scenario that is
+/// not a force scenario is refused.
+#[test]
+fn the_force_law_hook_runs_the_scenario_itself() {
+    use plantc_runtime::manipulator::control::{
+        ForceControlOutput, HybridForceController, JointMeasurement, TaskReference,
+    };
+    use plantc_runtime::manipulator::scenarios::force::ForceLaw;
+
+    struct Reference<'a>(&'a Arm, HybridForceController);
+    impl ForceLaw for Reference<'_> {
+        fn step(
+            &mut self,
+            measurement: &JointMeasurement,
+            reference: &TaskReference,
+        ) -> ForceControlOutput {
+            self.1.step(self.0, measurement, reference)
+        }
+    }
+
+    let model = model_file("two-link-arm.plant");
+    let manipulator = manipulator_of(&model).expect("manipulator");
+    let arm = Arm::new(manipulator);
+    let options = RunOptions {
+        duration: Some(FORCE_STEP_DURATION),
+        realistic_sensors: true,
+        seed: 7,
+        progress: None,
+    };
+    let new_law = || {
+        Reference(
+            &arm,
+            HybridForceController::new(&model, &arm, manipulator).expect("force controller"),
+        )
+    };
+    let expected = run(&model, "force-step", Some(FORCE_STEP_DURATION), true);
+    let through_hook =
+        scenarios::run_with_force_law(&model, manipulator, "force-step", &options, &mut new_law())
+            .expect("the hook runs force-step");
+    assert_eq!(through_hook.trace.rows(), expected.trace.rows());
+    assert_eq!(through_hook.summary, expected.summary);
+    let refused = scenarios::run_with_force_law(
+        &model,
+        manipulator,
+        "constant-velocity-j1",
+        &options,
+        &mut new_law(),
+    );
+    assert!(
+        matches!(&refused, Err(ScenarioError::Unsupported(message)) if message.contains("not a force scenario")),
+        "{:?}",
+        refused.err()
+    );
+}
