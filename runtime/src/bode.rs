@@ -10,8 +10,9 @@
 //! The phase is unwrapped along the frequency axis from a first value in `(−360°, 0°]`
 //! ([`bode_points`]), so a curve is continuous where its phase passes ±180°. The magnitude
 //! panel spans the figure's [`BodeFigure::magnitude_range_db`] when it has one, otherwise the
-//! curves' range but at most [`MAGNITUDE_SPAN_DB`] below the largest magnitude: a notch at an
-//! antiresonance would otherwise flatten every other feature. A curve leaving the panel is
+//! curves' range but at most [`MAGNITUDE_SPAN_DB`] below the largest magnitude (a notch at an
+//! antiresonance would otherwise flatten every other feature), and always at least
+//! [`MARKED_HEADROOM_DB`] beyond every level and span it marks (a margin stays in view). A curve leaving the panel is
 //! interrupted there, never drawn along its edge.
 //!
 //! A [`Mark::Span`] (a margin, a peak) is drawn thick, with a thin dashed guide of its colour
@@ -31,6 +32,8 @@ use crate::plot::{
 
 /// The magnitude panel spans at most this many dB below the largest magnitude drawn.
 pub const MAGNITUDE_SPAN_DB: f64 = 140.0;
+/// The magnitude panel extends at least this far beyond every level and span it marks, dB.
+pub const MARKED_HEADROOM_DB: f64 = 20.0;
 /// Share of the charts' height the magnitude panel takes.
 const MAGNITUDE_SHARE: f64 = 0.55;
 
@@ -227,14 +230,15 @@ fn axes(figure: &BodeFigure) -> Axes {
                 _ => Vec::new(),
             })
     };
-    let (low, high) = extremes(
-        points()
-            .map(|point| point.magnitude_db)
-            .chain(levels(Panel::Magnitude)),
-    );
-    let magnitude = figure
-        .magnitude_range_db
-        .unwrap_or_else(|| padded((low.max(high - MAGNITUDE_SPAN_DB), high)));
+    let (low, high) = extremes(points().map(|point| point.magnitude_db));
+    let (marked_low, marked_high) = extremes(levels(Panel::Magnitude));
+    let magnitude = figure.magnitude_range_db.unwrap_or_else(|| {
+        padded((
+            low.max(high - MAGNITUDE_SPAN_DB)
+                .min(marked_low - MARKED_HEADROOM_DB),
+            high.max(marked_high + MARKED_HEADROOM_DB),
+        ))
+    });
     let phase = padded(extremes(
         points()
             .map(|point| point.phase_deg)
