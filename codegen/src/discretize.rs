@@ -71,6 +71,18 @@ impl DiscreteSystem {
     pub fn n_states(&self) -> usize {
         self.phi.nrows()
     }
+
+    /// The equilibrium gain `S = (I − Φ)⁻¹ Γ`: for an input `u` held constant, `x = S u` is
+    /// the state a step leaves unchanged (the start from a first measurement, ARCHITECTURE.md
+    /// "Discrete-time conventions"). `None` when `Φ` has an eigenvalue at 1 (an integrator:
+    /// no equilibrium) or `S` is not finite.
+    pub fn equilibrium_gain(&self) -> Option<DMatrix<f64>> {
+        let n = self.n_states();
+        let gain = (DMatrix::identity(n, n) - &self.phi)
+            .lu()
+            .solve(&self.gamma)?;
+        gain.iter().all(|value| value.is_finite()).then_some(gain)
+    }
 }
 
 /// Why a system could not be discretised.

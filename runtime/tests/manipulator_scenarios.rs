@@ -142,9 +142,22 @@ fn check_constant_velocity(model: &Model, name: &str, summary: &Summary, realist
     );
 }
 
+/// Largest true contact force accepted before the force command starts, N (module docs of
+/// `scenarios::force`: a bumpless start commands no force).
+const START_FORCE_BOUND: f64 = 0.5;
+
+/// The start of either force scenario: no contact force before the command starts.
+fn check_force_start(label: &str, summary: &Summary) {
+    assert!(
+        figure(summary, "start_force_peak_n") <= START_FORCE_BOUND,
+        "{label}: start-up transient {summary:?}"
+    );
+}
+
 fn check_force_step(model: &Model, summary: &Summary, realistic: bool) {
     let label = format!("{} force-step (realistic: {realistic})", model.name);
     assert_eq!(figure(summary, "near_singular_fraction"), 0.0, "{label}");
+    check_force_start(&label, summary);
     // Measured noise-free 0.0001–0.0063, realistic 0.0024 (two-link) and 0.0062 (three-DOF).
     assert!(
         figure(summary, "force_estimate_rms_error_relative") < 0.012,
@@ -174,6 +187,7 @@ fn check_force_step(model: &Model, summary: &Summary, realistic: bool) {
 fn check_force_sine(model: &Model, summary: &Summary, realistic: bool) {
     let label = format!("{} force-sine (realistic: {realistic})", model.name);
     assert_eq!(figure(summary, "near_singular_fraction"), 0.0, "{label}");
+    check_force_start(&label, summary);
     // Measured 0.9991–0.9994 with either sensors.
     let correlation_bound = 0.998;
     assert!(

@@ -3,8 +3,9 @@
 //! `force-sine` scenarios (`plantc_runtime::manipulator::scenarios::force`): the same working
 //! configuration, wall ([`force::wall_for`]: normal along the force axis through the initial
 //! tool position, stiffness `ω_f²/K_f`, damping ratio 0.3, `ω_f` a quarter of the estimator
-//! bandwidth), force command (−y), +x position move, realistic sensors (the models' 2²⁴-count
-//! encoders, backward-difference velocity, 5 mA current noise) and analysis windows.
+//! bandwidth), force command (−y), +x position move, start (the arm held at rest against
+//! gravity, the observers started from the first measurement), realistic sensors (the models'
+//! 2²⁴-count encoders, backward-difference velocity, 5 mA current noise) and analysis windows.
 //!
 //! Figures (targets: correlation ≥ 0.99, estimation RMS error ≤ 3 % of the commanded
 //! amplitude, tracking bounds in [`tracking_rms_bound`]): correlation of the estimated and the
@@ -40,6 +41,8 @@ struct ForceFigures {
     estimate_rms_relative: f64,
     tracking_rms_relative: f64,
     final_true_force: f64,
+    /// Largest true contact force before the force command starts, N.
+    start_force_peak: f64,
     near_singular_samples: usize,
     /// Every sample of the run, for the comparison with the reference controller's trace.
     series: ForceSeries,
@@ -112,6 +115,7 @@ fn run_generated(
         SEED,
     );
     simulation.set_wall(Some(wall));
+    simulation.hold_at_rest();
     let mut controller = GeneratedController::start(&model, &source_map, Float::F64);
     let rotation_rows: [[f64; 3]; 3] =
         std::array::from_fn(|row| std::array::from_fn(|column| initial_rotation[(row, column)]));
@@ -122,6 +126,7 @@ fn run_generated(
         (Vec::new(), Vec::new(), Vec::new());
     let mut near_singular_samples = 0;
     let mut final_true_force = 0.0;
+    let mut start_force_peak = 0.0_f64;
     let mut series = ForceSeries {
         axis: force_axis.name().to_owned(),
         currents: vec![Vec::new(); arm_ir.joints.len()],
@@ -149,6 +154,9 @@ fn run_generated(
         );
         let contact = simulation.tool_contact_force()[force_row];
         near_singular_samples += usize::from(output.near_singular);
+        if time < force::START_TIME {
+            start_force_peak = start_force_peak.max(contact.abs());
+        }
         if time >= correlation_start {
             estimates.push(output.force_estimate[force_index]);
             truths.push(contact);
@@ -174,6 +182,7 @@ fn run_generated(
         estimate_rms_relative: rms_error(&steady_estimates, &steady_truths) / amplitude,
         tracking_rms_relative: rms_error(&steady_truths, &steady_commands) / amplitude,
         final_true_force,
+        start_force_peak,
         near_singular_samples,
         series,
     }
@@ -184,6 +193,8 @@ struct ReferenceRun {
     correlation: f64,
     estimate_rms_relative: f64,
     tracking_rms_relative: f64,
+    /// Largest true contact force before the force command starts, N.
+    start_force_peak: f64,
     /// The scenario's trace, with the columns [`ForceSeries`] holds.
     trace: Trace,
 }
@@ -213,6 +224,7 @@ fn run_reference(file: &str, scenario: &str, realistic_sensors: bool) -> Referen
         correlation: figure("force_correlation"),
         estimate_rms_relative: figure("force_estimate_rms_error_relative"),
         tracking_rms_relative: figure("force_tracking_rms_error_relative"),
+        start_force_peak: figure("start_force_peak_n"),
         trace: outcome.trace,
     }
 }
@@ -233,6 +245,12 @@ fn tracking_rms_bound(profile: force::Profile) -> f64 {
         force::Profile::Sine => 0.2,
     }
 }
+/// Largest true contact force accepted before the force command starts, N: the start must
+/// command no force. Measured (seed 7) with the observers started from the first measurement
+/// and the arm held at rest: see the tests' docs; from a zero observer state the same start
+/// pushed several newtons into the wall within 20 ms.
+const START_FORCE_BOUND: f64 = 0.5;
+
 /// Largest difference of a sample of the generated and the reference closed loop, ÷ the peak
 /// of that series over the run. Both run the same law in f64 in a different order of
 /// operations; measured at most 3.5e-11 (the true force of the three-joint sine; the estimates
@@ -290,17 +308,19 @@ fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
     let label = format!("{file} {scenario} (realistic sensors: {realistic_sensors})");
     let figures = format!(
         "{label}: generated controller: correlation {:.5}, estimate RMS error {:.3} % of the \
-         amplitude, tracking RMS error {:.3} %, final true force {:.3} N, {} near-singular \
-         samples; runtime reference controller: correlation {:.5}, estimate RMS error {:.3} %, \
-         tracking RMS error {:.3} %",
+         amplitude, tracking RMS error {:.3} %, final true force {:.3} N, start force peak \
+         {:.3e} N, {} near-singular samples; runtime reference controller: correlation {:.5}, \
+         estimate RMS error {:.3} %, tracking RMS error {:.3} %, start force peak {:.3e} N",
         generated.correlation,
         100.0 * generated.estimate_rms_relative,
         100.0 * generated.tracking_rms_relative,
         generated.final_true_force,
+        generated.start_force_peak,
         generated.near_singular_samples,
         reference.correlation,
         100.0 * reference.estimate_rms_relative,
         100.0 * reference.tracking_rms_relative,
+        reference.start_force_peak,
     );
     println!("{figures}");
     assert!(generated.correlation >= CORRELATION_TARGET, "{figures}");
@@ -324,6 +344,17 @@ fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
         generated.near_singular_samples, 0,
         "the working pose is regular"
     );
+    // Bumpless start: no contact force before the force command starts.
+    for (who, peak) in [
+        ("generated", generated.start_force_peak),
+        ("reference", reference.start_force_peak),
+    ] {
+        assert!(
+            peak <= START_FORCE_BOUND,
+            "{label}: the {who} controller pushed {peak} N into the wall before the force \
+             command"
+        );
+    }
     // Same law, same sensors and seed: the closed loops coincide up to rounding, sample by
     // sample, and so do their figures.
     assert_lockstep(&label, &generated.series, &reference.trace);

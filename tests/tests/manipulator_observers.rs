@@ -20,6 +20,10 @@ use rand_chacha::ChaCha8Rng;
 const RELATIVE_TOLERANCE: f64 = 1e-9;
 /// Samples per run.
 const STEPS: usize = 3000;
+/// Agreement required of a started observer with its steady state, relative to that value
+/// (or absolute below 1): the estimates are differences of terms up to `g J_n q̇` (tens of
+/// N·m) whose rounding is about 1e-14 of them; the bound leaves a factor of about 100.
+const START_TOLERANCE: f64 = 1e-10;
 
 fn load(file: &str) -> Model {
     let path = format!("{}/../models/{file}", env!("CARGO_MANIFEST_DIR"));
@@ -146,6 +150,71 @@ macro_rules! manipulator_observer_tests {
                     generated_estimator.step(&q, &qd, &currents),
                     fresh_estimator.step(&q, &qd, &currents)
                 );
+            }
+
+            /// Both routes start from the first sample (ARCHITECTURE.md "Discrete-time
+            /// conventions"): held constant — moving at a constant velocity with a constant
+            /// current — the disturbance estimate is `K_tn I` from the first sample on, the
+            /// acceleration zero and the external-torque estimate constant at its first value
+            /// `v[0]` (no start-up transient), on both routes alike.
+            #[test]
+            fn observers_start_at_the_steady_state_of_their_first_sample() {
+                let model = load($file);
+                let Plant::Manipulator(manipulator) = &model.plant else {
+                    panic!("not a manipulator")
+                };
+                let arm = Arm::new(manipulator);
+                let mut reference_disturbance = DisturbanceObserver::new(
+                    &arm,
+                    manipulator.observers.disturbance.as_ref().expect("disturbance observer"),
+                    model.sample_time,
+                    model.discretization,
+                );
+                let mut reference_estimator = TorqueEstimator::new(
+                    &arm,
+                    manipulator.observers.reaction_torque.as_ref().expect("torque estimator"),
+                    model.sample_time,
+                    model.discretization,
+                );
+                let mut generated_disturbance = generated::DisturbanceObserver::new();
+                let mut generated_estimator = generated::TorqueEstimator::new();
+                let q: [f64; DOF] = std::array::from_fn(|joint| 0.3 - 0.2 * joint as f64);
+                let qd: [f64; DOF] = std::array::from_fn(|joint| 0.5 + 0.25 * joint as f64);
+                let currents: [f64; DOF] = std::array::from_fn(|joint| 1.5 - 0.7 * joint as f64);
+                let first_external = generated_estimator.step(&q, &qd, &currents).external_torque;
+                generated_estimator.reset();
+                for sample in 0..20 {
+                    let dob = [
+                        generated_disturbance.step(&currents, &qd).to_vec(),
+                        reference_disturbance.step(&arm, &currents, &qd).as_slice().to_vec(),
+                    ];
+                    let generated_estimate = generated_estimator.step(&q, &qd, &currents);
+                    let reference_estimate = reference_estimator.step(&arm, &q, &qd, &currents);
+                    for joint in 0..DOF {
+                        let motor = manipulator.joints[joint].motor_or_placeholder();
+                        let expected = motor.nominal_torque_constant * currents[joint];
+                        for estimate in &dob {
+                            assert!(
+                                (estimate[joint] - expected).abs() <= START_TOLERANCE * expected.abs().max(1.0),
+                                "{} sample {sample} joint {joint}: disturbance {} instead of K_tn I = {expected}",
+                                $file, estimate[joint]
+                            );
+                        }
+                        assert_eq!(generated_estimate.acceleration[joint], 0.0);
+                        assert_eq!(reference_estimate.acceleration[joint], 0.0);
+                        let first = first_external[joint];
+                        for external in [
+                            generated_estimate.external_torque[joint],
+                            reference_estimate.external_torque[joint],
+                        ] {
+                            assert!(
+                                (external - first).abs() <= START_TOLERANCE * first.abs().max(1.0),
+                                "{} sample {sample} joint {joint}: external torque {external} moved from {first}",
+                                $file
+                            );
+                        }
+                    }
+                }
             }
 
             /// The single-precision observers track the double-precision ones: same

@@ -76,6 +76,23 @@ pub fn emit_step(
     statements
 }
 
+/// The statement `state_place = [S u]` that puts a block with equilibrium gain `gain`
+/// ([`DiscreteSystem::equilibrium_gain`], one row per state) at its equilibrium for the
+/// inputs `inputs` (atomic expressions, one per column of `gain`).
+pub fn emit_equilibrium(
+    gain: &nalgebra::DMatrix<f64>,
+    state_place: &TokenStream,
+    inputs: &[TokenStream],
+    float: Float,
+    count: &mut OperationCount,
+) -> TokenStream {
+    let no_state = nalgebra::DMatrix::zeros(gain.nrows(), 0);
+    let unused = super::ident::fixed("state");
+    let rows = (0..gain.nrows())
+        .map(|row| row_combination(&no_state, gain, row, &unused, inputs).emit(float, count));
+    quote!(#state_place = [#(#rows),*];)
+}
+
 /// The first output whose row `[C D]` equals state `row`'s `[Φ Γ]` entry for entry, if any.
 fn output_equal_to_next_state(
     system: &DiscreteSystem,

@@ -132,6 +132,8 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
 
         /// Joint-space acceleration controller with disturbance compensation:
         /// `I_ref = clamp((J_n (q̈_cmd + K_v (q̇_cmd − q̇) + K_p (q_cmd − q)) + τ̂_dis)/K_tn, ±I_max)`.
+        /// The first valid sample after `new` or `reset` starts every observer from that
+        /// sample (`τ̂_dis = K_tn I`), so on the reference the current flowing is commanded on.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct AccelerationController {
             disturbance_observer: DisturbanceObserver,
@@ -146,7 +148,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
         }
 
         impl AccelerationController {
-            /// Every observer state zero.
+            /// Every observer state zero, not started.
             pub const fn new() -> Self {
                 AccelerationController {
                     disturbance_observer: DisturbanceObserver::new(),
@@ -155,7 +157,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
                 }
             }
 
-            /// Zeroes every observer state.
+            /// Zeroes every observer state; the next valid sample starts them again.
             pub fn reset(&mut self) {
                 *self = Self::new();
             }

@@ -40,7 +40,7 @@ use crate::Float;
 use crate::discretize::{ContinuousSystem, DiscreteSystem, DiscretizeError, discretize};
 use crate::emit::OperationCount;
 use crate::emit::ident::fixed;
-use crate::emit::linear::emit_step;
+use crate::emit::linear::{emit_equilibrium, emit_step};
 
 /// Which of the two filter banks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,6 +114,18 @@ pub fn discrete_bank(
     })
 }
 
+/// The located error of a bank whose coefficients are not finite.
+fn not_finite(source_map: &SourceMap, path: &str) -> Vec<Diagnostic> {
+    vec![
+        Diagnostic::error(
+            plantc_dsl::codes::NOT_FINITE,
+            "the observer's discrete coefficients are not finite numbers",
+            source_map.locate(path),
+        )
+        .with_help("check the bandwidth and the sample time"),
+    ]
+}
+
 /// [`discrete_bank`] with a failure reported as a located diagnostic at `path`.
 pub fn located_discrete_bank(
     arm: &Manipulator,
@@ -124,16 +136,31 @@ pub fn located_discrete_bank(
     source_map: &SourceMap,
     path: &str,
 ) -> Result<DiscreteSystem, Vec<Diagnostic>> {
-    discrete_bank(arm, observer, bank, sample_time, method).map_err(|_| {
-        vec![
-            Diagnostic::error(
-                plantc_dsl::codes::NOT_FINITE,
-                "the observer's discrete coefficients are not finite numbers",
-                source_map.locate(path),
-            )
-            .with_help("check the bandwidth and the sample time"),
-        ]
-    })
+    discrete_bank(arm, observer, bank, sample_time, method).map_err(|_| not_finite(source_map, path))
+}
+
+/// The statement that starts `bank` (its states in `state_place`) at its equilibrium for the
+/// step's inputs held constant, `x = (I − Φ)⁻¹ Γ u` (ARCHITECTURE.md "Discrete-time
+/// conventions", start from the first measurement); a located error at `path` when that gain is
+/// not finite (`g Ts` so small that `1 − Φ` rounds to zero).
+pub fn located_bank_start(
+    system: &DiscreteSystem,
+    bank: FilterBank,
+    state_place: &TokenStream,
+    float: Float,
+    source_map: &SourceMap,
+    path: &str,
+) -> Result<TokenStream, Vec<Diagnostic>> {
+    let gain = system
+        .equilibrium_gain()
+        .ok_or_else(|| not_finite(source_map, path))?;
+    Ok(emit_equilibrium(
+        &gain,
+        state_place,
+        &bank_inputs(bank, system.n_states()),
+        float,
+        &mut OperationCount::default(),
+    ))
 }
 
 /// Input expressions of `bank`, in the column order of its `B` and `D`: the step's

@@ -14,6 +14,12 @@
 //!                        (ZOH: τ̂_ext[k] = e^{−gTs} τ̂_ext[k−1] + (1 − e^{−gTs}) v[k])
 //! ```
 //!
+//! Both start from their first measurement (ARCHITECTURE.md "Discrete-time conventions"): the
+//! first `step` after `new`/`reset` sets the disturbance observer's states to their
+//! equilibrium for that sample's inputs (`τ̂_dis[0] = K_tn I[0]`), and the estimator's
+//! `q̇[−1] = q̇[0]`, `I[−1] = I[0]` and its low-pass to the equilibrium for `v[0]`
+//! (`τ̂_ext[0] = v[0]`); the runtime's reference does the same by its own arithmetic.
+//!
 //! Every acceleration-dependent term goes through the same filter, and the currents are those
 //! that drove the acceleration `q̈̃` (the runtime module explains both). Since
 //! `τ̂_int,i + M_ii q̈̃_i` is the inverse dynamics `(M q̈̃ + C q̇ + g)_i`, the model term is
@@ -29,7 +35,7 @@ use plantc_dsl::{Diagnostic, SourceMap};
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::joint_filters::{FilterBank, emit_bank_step, located_discrete_bank};
+use super::joint_filters::{FilterBank, emit_bank_step, located_bank_start, located_discrete_bank};
 use crate::Float;
 use crate::emit::{OperationCount, float_type};
 
@@ -52,6 +58,11 @@ pub fn emit_observers(
     Ok(items)
 }
 
+/// The source path errors about `observer_name` are located at: its bandwidth.
+fn bandwidth_path(observer_name: &str) -> String {
+    format!("observer.{observer_name}.bandwidth")
+}
+
 /// The discretised `bank` of `observer`, errors located at the observer's bandwidth.
 fn bank(
     model: &Model,
@@ -68,7 +79,7 @@ fn bank(
         model.sample_time,
         model.discretization,
         source_map,
-        &format!("observer.{observer_name}.bandwidth"),
+        &bandwidth_path(observer_name),
     )
 }
 
@@ -96,14 +107,25 @@ fn disturbance_observer(
         float,
         &mut OperationCount::default(),
     );
+    let start = located_bank_start(
+        &system,
+        FilterBank::DisturbanceObserver,
+        &quote!(self.state),
+        float,
+        source_map,
+        &bandwidth_path("disturbance"),
+    )?;
     let zero = crate::emit::float_literal(0.0, float);
     Ok(quote! {
         /// Per-joint disturbance observers `τ̂_dis = LPF_g(K_tn I − J_n q̈)` (plantc docs/THEORY.md §8.2), realised
         /// without an acceleration: `ẋ = −g x + g (K_tn I + g J_n q̇)`, `τ̂_dis = x − g J_n q̇`,
-        /// discretised at compile time. State zero after `new` and `reset`.
+        /// discretised at compile time. State zero after `new` and `reset`; the first `step`
+        /// after either starts from its own sample (each state at its equilibrium for that
+        /// sample held constant), so the first estimate is `K_tn I`, not a velocity transient.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct DisturbanceObserver {
             state: [#float_type; DOF],
+            started: bool,
         }
 
         impl Default for DisturbanceObserver {
@@ -113,21 +135,32 @@ fn disturbance_observer(
         }
 
         impl DisturbanceObserver {
-            /// All states zero.
+            /// All states zero, not started.
             pub const fn new() -> Self {
-                DisturbanceObserver { state: [#zero; DOF] }
+                DisturbanceObserver { state: [#zero; DOF], started: false }
             }
 
-            /// Zeroes every state.
+            /// Zeroes every state; the next `step` starts from its sample again.
             pub fn reset(&mut self) {
-                self.state = [#zero; DOF];
+                *self = Self::new();
             }
 
             /// `τ̂_dis[k]` (N·m, N) from the motor currents (A) and joint velocities (rad/s, m/s)
-            /// of sample `k`; then advances to `k + 1`.
+            /// of sample `k`; then advances to `k + 1`. The first call after `new` or `reset`
+            /// starts every state at its equilibrium for this sample.
             pub fn step(&mut self, currents: &[#float_type; DOF], velocities: &[#float_type; DOF]) -> [#float_type; DOF] {
+                if !self.started {
+                    self.start(currents, velocities);
+                }
                 #step
                 #estimate
+            }
+
+            /// Sets every state to its equilibrium for `currents` and `velocities` held
+            /// constant, so that this sample's estimate is `K_tn I`.
+            fn start(&mut self, currents: &[#float_type; DOF], velocities: &[#float_type; DOF]) {
+                #start
+                self.started = true;
             }
         }
     })
@@ -158,6 +191,14 @@ fn torque_estimator(
         float,
         &mut count,
     );
+    let filter_start = located_bank_start(
+        &filter,
+        FilterBank::EstimatorLowPass,
+        &quote!(self.filter_state),
+        float,
+        source_map,
+        &bandwidth_path("reaction_torque"),
+    )?;
     let rate = crate::emit::float_literal(1.0 / model.sample_time, float);
     let indices: Vec<proc_macro2::Literal> = (0..arm.joints.len())
         .map(proc_macro2::Literal::usize_unsuffixed)
@@ -189,12 +230,16 @@ fn torque_estimator(
         /// torque less the inverse dynamics `M q̈̃ + C q̇ + g` (the interactive torque and the
         /// self-inertia term) and the friction, all through one low-pass `g/(s + g)` per joint;
         /// `q̈̃` is the velocity difference over the last period and the current the mean of the
-        /// last two measured, which drove it. State zero after `new` and `reset`.
+        /// last two measured, which drove it. State zero after `new` and `reset`; the first
+        /// `step` after either starts from its own sample: the previous velocities and currents
+        /// are that sample's, and the low-pass sits at its equilibrium for that sample's model
+        /// input.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct TorqueEstimator {
             previous_velocities: [#float_type; DOF],
             previous_currents: [#float_type; DOF],
             filter_state: [#float_type; DOF],
+            started: bool,
         }
 
         impl Default for TorqueEstimator {
@@ -204,34 +249,45 @@ fn torque_estimator(
         }
 
         impl TorqueEstimator {
-            /// All states zero.
+            /// All states zero, not started.
             pub const fn new() -> Self {
                 TorqueEstimator {
                     previous_velocities: [#zero; DOF],
                     previous_currents: [#zero; DOF],
                     filter_state: [#zero; DOF],
+                    started: false,
                 }
             }
 
-            /// Zeroes every state.
+            /// Zeroes every state; the next `step` starts from its sample again.
             pub fn reset(&mut self) {
                 *self = Self::new();
             }
 
             /// The estimate at sample `k` from the joint positions (rad, m), velocities (rad/s,
             /// m/s) and motor currents (A, each the current held over the period before the
-            /// sample); then advances to `k + 1`.
+            /// sample); then advances to `k + 1`. The first call after `new` or `reset` starts
+            /// from this sample (see the type's docs).
             pub fn step(
                 &mut self,
                 positions: &[#float_type; DOF],
                 velocities: &[#float_type; DOF],
                 currents: &[#float_type; DOF],
             ) -> TorqueEstimate {
+                let starting = !self.started;
+                if starting {
+                    self.previous_velocities = *velocities;
+                    self.previous_currents = *currents;
+                }
                 let acceleration = [#(#accelerations),*];
                 // τ̂_int + M_ii q̈̃ is the inverse dynamics at q̈̃.
                 let model = inverse_dynamics(positions, velocities, &acceleration);
                 let friction = friction_torque(velocities);
                 let model_input = [#(#model_inputs),*];
+                if starting {
+                    #filter_start
+                    self.started = true;
+                }
                 #filter_step
                 self.previous_velocities = *velocities;
                 self.previous_currents = *currents;

@@ -2,7 +2,9 @@
 //! compensation and the workspace hybrid force/position controller (docs/THEORY.md §8.3, §10).
 //!
 //! In: per sample a [`JointMeasurement`] and a reference. Out: motor current references,
-//! saturated at each motor's current limit, plus the estimates the controller used.
+//! saturated at each motor's current limit, plus the estimates the controller used. The first
+//! step starts every observer from its measurement ([`super::observers`]), so with the arm on
+//! its reference the first current command is the current that was flowing.
 //!
 //! # Joint-space acceleration control (IR `AccelerationController`)
 //!

@@ -5,7 +5,9 @@
 //! Out: a [`FirstOrderBlock`] stepped as ARCHITECTURE.md "Discrete-time conventions"
 //! prescribes: `step(u[k])` returns `y[k] = c' x[k] + d'ᵀ u[k]`, then sets
 //! `x[k+1] = Φ x[k] + Γᵀ u[k]`; the state is zero after [`FirstOrderBlock::new`] and
-//! [`FirstOrderBlock::reset`].
+//! [`FirstOrderBlock::reset`], and [`FirstOrderBlock::start`] sets it to the equilibrium of an
+//! input held constant, `x = Γᵀ u/(1 − Φ)` (ARCHITECTURE.md "Discrete-time conventions",
+//! start from the first measurement).
 //!
 //! Discretisations (scalar cases of the general formulas):
 //!
@@ -98,6 +100,20 @@ impl FirstOrderBlock {
     pub fn reset(&mut self) {
         self.state = 0.0;
     }
+
+    /// Set the state to the equilibrium for `inputs` held constant, `x = Γᵀ u/(1 − Φ)`: the
+    /// state `step(inputs)` then leaves unchanged, so the block answers `inputs` with its DC
+    /// response at once. `1 − Φ > 0` since `g > 0` (module invariant).
+    pub fn start(&mut self, inputs: &[f64]) {
+        debug_assert_eq!(inputs.len(), self.input_gains.len(), "block input count");
+        let drive: f64 = self
+            .input_gains
+            .iter()
+            .zip(inputs)
+            .map(|(gamma, u)| gamma * u)
+            .sum();
+        self.state = drive / (1.0 - self.transition);
+    }
 }
 
 #[cfg(test)]
@@ -122,6 +138,19 @@ mod tests {
         // y[100] = x[100] = 1 − e^{−g·100·Ts}, exact for a held step.
         let expected = 1.0 - (-bandwidth * 100.0 * sample_time).exp();
         assert!((output - expected).abs() < 1e-14, "{output} vs {expected}");
+    }
+
+    #[test]
+    fn a_started_block_holds_its_dc_response_for_a_constant_input() {
+        // y = x − 2u with ẋ = −g x + g (3u): DC gain 3 − 2 = 1 under both methods.
+        for method in [Discretization::Zoh, Discretization::Tustin] {
+            let mut block = FirstOrderBlock::new(200.0, &[600.0], 1.0, &[-2.0], 1e-3, method);
+            block.start(&[1.5]);
+            for _ in 0..5 {
+                let output = block.step(&[1.5]);
+                assert!((output - 1.5).abs() < 1e-12, "{method:?}: {output}");
+            }
+        }
     }
 
     #[test]

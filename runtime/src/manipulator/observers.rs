@@ -5,7 +5,11 @@
 //! currents `I[k]`. Out: the disturbance estimate `τ̂_dis[k]` and the external-torque estimate
 //! `τ̂_ext[k]`, one per joint. The DOB is a [`FirstOrderBlock`] discretised by the model's
 //! method (ZOH or Tustin), the torque estimator a difference equation defined below; every
-//! state is zero after `new`/`reset`.
+//! state is zero after `new`/`reset`, and the first `step` after either starts from its own
+//! measurement (ARCHITECTURE.md "Discrete-time conventions", start from the first
+//! measurement): the DOB's filter is set to its equilibrium for that sample's input, so
+//! `τ̂_dis[0] = K_tn I[0]`; the estimator takes `q̇[−1] = q̇[0]` and `I[−1] = I[0]`, and its
+//! low-pass the equilibrium for `v[0]`, so `τ̂_ext[0] = v[0]`.
 //!
 //! Per joint `i`, with the nominal values `J_n = motor.nominal_inertia`,
 //! `K_tn = motor.nominal_torque_constant` and the bandwidth `g` of that observer:
@@ -23,8 +27,8 @@
 //!
 //! Bandwidth `g = observers.reaction_torque.bandwidth[i]`. At sample `k`:
 //!
-//! 1. Acceleration over the last periods, `q̈̃[k] = (q̇[k] − q̇[k−1])/Ts` (`q̇[−1] = 0`).
-//! 2. Mean current of the same periods, `Ī[k] = (I[k] + I[k−1])/2` (`I[−1] = 0`).
+//! 1. Acceleration over the last periods, `q̈̃[k] = (q̇[k] − q̇[k−1])/Ts` (`q̇[−1] = q̇[0]`).
+//! 2. Mean current of the same periods, `Ī[k] = (I[k] + I[k−1])/2` (`I[−1] = I[0]`).
 //! 3. Model input `v_i = K_tn Ī_i − τ̂_int,i − M_ii(q[k]) q̈̃_i − f_i(q̇_i[k])` with the interactive
 //!    torque `τ̂_int = interactive_torque(q[k], q̇[k], q̈̃[k])`; since `τ̂_int,i + M_ii q̈̃_i` is the
 //!    inverse dynamics `(M q̈̃ + C q̇ + g)_i`, one Newton–Euler pass computes it.
@@ -65,6 +69,7 @@ use super::discrete::FirstOrderBlock;
 #[derive(Debug, Clone, PartialEq)]
 pub struct DisturbanceObserver {
     filters: Vec<FirstOrderBlock>,
+    started: bool,
 }
 
 fn nominal(arm: &Arm, joint_idx: usize) -> (f64, f64) {
@@ -109,23 +114,34 @@ impl DisturbanceObserver {
                 )
             })
             .collect();
-        DisturbanceObserver { filters }
+        DisturbanceObserver {
+            filters,
+            started: false,
+        }
     }
 
-    /// `τ̂_dis[k]` from the measured currents and velocities of sample `k`.
+    /// `τ̂_dis[k]` from the measured currents and velocities of sample `k`; the first sample
+    /// after `new`/`reset` starts every filter at its equilibrium for that sample (module docs).
     pub fn step(&mut self, arm: &Arm, currents: &[f64], velocities: &[f64]) -> DVector<f64> {
+        let started = std::mem::replace(&mut self.started, true);
         DVector::from_fn(self.filters.len(), |joint_idx, _| {
             let (_, nominal_torque_constant) = nominal(arm, joint_idx);
-            self.filters[joint_idx].step(&[
+            let inputs = [
                 nominal_torque_constant * currents[joint_idx],
                 velocities[joint_idx],
-            ])
+            ];
+            let filter = &mut self.filters[joint_idx];
+            if !started {
+                filter.start(&inputs);
+            }
+            filter.step(&inputs)
         })
     }
 
-    /// Zero every state.
+    /// Zero every state; the next `step` starts from its measurement again.
     pub fn reset(&mut self) {
         self.filters.iter_mut().for_each(FirstOrderBlock::reset);
+        self.started = false;
     }
 }
 
@@ -175,6 +191,12 @@ impl LowPass {
         self.previous_input = 0.0;
     }
 
+    /// The equilibrium for `input` held constant: with unit DC gain, the next output is `input`.
+    fn start(&mut self, input: f64) {
+        self.previous_output = input;
+        self.previous_input = input;
+    }
+
     fn step(&mut self, input: f64) -> f64 {
         let output = self.pole * self.previous_output
             + self.gain_now * input
@@ -192,6 +214,7 @@ pub struct TorqueEstimator {
     sample_time: f64,
     previous_velocities: Vec<f64>,
     previous_currents: Vec<f64>,
+    started: bool,
 }
 
 impl TorqueEstimator {
@@ -211,10 +234,12 @@ impl TorqueEstimator {
             sample_time,
             previous_velocities: vec![0.0; arm.dof()],
             previous_currents: vec![0.0; arm.dof()],
+            started: false,
         }
     }
 
-    /// The estimate at sample `k` (definition in the module docs).
+    /// The estimate at sample `k` (definition in the module docs); the first sample after
+    /// `new`/`reset` starts the estimator from that sample (module docs).
     pub fn step(
         &mut self,
         arm: &Arm,
@@ -223,6 +248,11 @@ impl TorqueEstimator {
         currents: &[f64],
     ) -> TorqueEstimate {
         let n_joints = arm.dof();
+        let started = std::mem::replace(&mut self.started, true);
+        if !started {
+            self.previous_velocities.copy_from_slice(velocities);
+            self.previous_currents.copy_from_slice(currents);
+        }
         let acceleration = DVector::from_fn(n_joints, |joint_idx, _| {
             (velocities[joint_idx] - self.previous_velocities[joint_idx]) / self.sample_time
         });
@@ -233,7 +263,11 @@ impl TorqueEstimator {
             let mean_current = 0.5 * (currents[joint_idx] + self.previous_currents[joint_idx]);
             let model_input =
                 nominal_torque_constant * mean_current - model[joint_idx] - friction[joint_idx];
-            self.filters[joint_idx].step(model_input)
+            let filter = &mut self.filters[joint_idx];
+            if !started {
+                filter.start(model_input);
+            }
+            filter.step(model_input)
         });
         self.previous_velocities.copy_from_slice(velocities);
         self.previous_currents.copy_from_slice(currents);
@@ -243,10 +277,11 @@ impl TorqueEstimator {
         }
     }
 
-    /// Zero every state.
+    /// Zero every state; the next `step` starts from its measurement again.
     pub fn reset(&mut self) {
         self.filters.iter_mut().for_each(LowPass::reset);
         self.previous_velocities.fill(0.0);
         self.previous_currents.fill(0.0);
+        self.started = false;
     }
 }

@@ -24,7 +24,8 @@
 //! by default 2²⁰ counts/rev, the class of absolute encoder a direct-drive motor carries, and
 //! 1 µm per count), velocity by backward difference, and the motor's `current_noise` (5 mA
 //! rms by default). The measured
-//! current at sample `k` is the current held over the previous period plus noise.
+//! current at sample `k` is the current held over the previous period plus noise: zero at the
+//! first sample, or the holding current after [`ArmSimulation::hold_at_rest`].
 
 use nalgebra::{DVector, Vector3, Vector6};
 use plantc_dsl::ir::JointKind;
@@ -171,6 +172,21 @@ impl<'a> ArmSimulation<'a> {
             substeps: DEFAULT_SUBSTEPS,
             integrator: Rk4::new(2 * n_joints),
             sensors,
+        }
+    }
+
+    /// Hold the arm at rest from before the first sample: the currents held over the period
+    /// before it are those whose motor torque `N k_t I` balances the true gravity torque `g(q)`
+    /// (clamped at each motor's current limit), as when a controller takes over an arm that a
+    /// drive held still. The first measured current is then that holding current, and an
+    /// observer started from it (ARCHITECTURE.md "Discrete-time conventions") commands it on.
+    pub fn hold_at_rest(&mut self) {
+        let gravity = self.plant.arm.gravity_torque(&self.positions());
+        for (joint_idx, joint) in self.plant.arm.joints().iter().enumerate() {
+            let motor = &joint.motor;
+            let current = gravity[joint_idx] / (motor.gear_ratio * motor.torque_constant);
+            self.plant.currents[joint_idx] =
+                current.clamp(-motor.current_limit, motor.current_limit);
         }
     }
 

@@ -50,6 +50,8 @@
 //! `MEASURED_CURRENT_BOUNDS`, or a step that computes a non-finite current before the clamp,
 //! estimate or reference, leaves every observer as it was and returns the last valid output
 //! with `fault` set; the next valid sample continues as if the faulty one had never come.
+//! The start from the first measurement is part of the observers' step, so a faulty first
+//! sample leaves them unstarted and the first valid one starts them.
 
 pub mod faults;
 pub mod feasibility;
@@ -335,7 +337,10 @@ pub fn emit_controllers(
 
         #controller_doc
         ///
-        /// Every observer state is zero after `new` and `reset`.
+        /// Every observer state is zero after `new` and `reset`, and the first valid sample
+        /// after either starts every observer from that sample (plantc ARCHITECTURE.md
+        /// "Discrete-time conventions"): the disturbance estimate is then `K_tn I`, so the
+        /// current flowing is commanded on, and the force estimate is the model's at rest.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct Controller {
             disturbance_observer: DisturbanceObserver,
@@ -350,7 +355,7 @@ pub fn emit_controllers(
         }
 
         impl Controller {
-            /// Every observer state zero.
+            /// Every observer state zero, not started.
             pub const fn new() -> Self {
                 Controller {
                     disturbance_observer: DisturbanceObserver::new(),
@@ -359,7 +364,7 @@ pub fn emit_controllers(
                 }
             }
 
-            /// Zeroes every observer state.
+            /// Zeroes every observer state; the next valid sample starts them again.
             pub fn reset(&mut self) {
                 *self = Self::new();
             }

@@ -17,6 +17,10 @@
 //!   two-link arm). Step: `F = 0` before [`START_TIME`], [`FORCE_LEVEL`] after. Sine: a
 //!   smooth ramp to [`FORCE_LEVEL`] over [`SINE_RAMP`], then
 //!   `FORCE_LEVEL + SINE_AMPLITUDE sin(2π f (t − t_s))`.
+//! * Start: the arm at rest in that configuration, held against gravity by its motors
+//!   ([`ArmSimulation::hold_at_rest`]), the controller's observers started from the first
+//!   measurement (ARCHITECTURE.md "Discrete-time conventions"): no force is commanded before
+//!   the force command starts.
 //! * Position axes hold the initial pose; in `force-step` the first translational position
 //!   axis also moves by [`POSITION_MOVE`] in its positive direction (`+x` for the two-link
 //!   arm) between [`MOVE_START`] and `MOVE_START + MOVE_DURATION` (cosine profile).
@@ -28,6 +32,8 @@
 //! `force_estimate_max_error_n` and `force_estimate_rms_error_relative` (÷ the commanded
 //! amplitude) after the transient ([`TRANSIENT`] after the step, or after the sine starts),
 //! `force_tracking_rms_error_n` (true vs commanded) and its relative value,
+//! `start_force_peak_n` (the largest true contact force before [`START_TIME`], the start-up
+//! transient),
 //! `position_rms_error_m` on the translational position axes, and `near_singular_fraction`;
 //! the step adds `settling_time_5pct_s` (true force within 5 % of the step),
 //! `overshoot_percent` and `final_force_true_n`.
@@ -54,7 +60,7 @@ use crate::trace::Summary;
 pub const STEP_DEFAULT_DURATION: f64 = 1.5;
 /// Default duration of `force-sine`, s.
 pub const SINE_DEFAULT_DURATION: f64 = 3.0;
-/// Time the force command starts, s (the observers settle from zero state before).
+/// Time the force command starts, s.
 pub const START_TIME: f64 = 0.2;
 /// Step height / sine mean, N.
 pub const FORCE_LEVEL: f64 = 10.0;
@@ -259,6 +265,7 @@ pub fn run(
         options.seed,
     );
     simulation.set_wall(Some(wall));
+    simulation.hold_at_rest();
 
     let force_name = force_axis.name();
     let mut columns: Vec<(String, String)> = vec![("time".into(), "s".into())];
@@ -288,6 +295,7 @@ pub fn run(
     let (mut estimates, mut truths, mut commands) = (Vec::new(), Vec::new(), Vec::new());
     let mut position_errors = Vec::new();
     let mut near_singular_count = 0usize;
+    let mut start_force_peak = 0.0_f64;
     for step in 0..total_steps {
         let time = step as f64 * model.sample_time;
         let measurement = simulation.measure();
@@ -330,6 +338,9 @@ pub fn run(
         ]);
         trace.push(row);
         near_singular_count += usize::from(output.near_singular);
+        if time < START_TIME {
+            start_force_peak = start_force_peak.max(contact[force_row].abs());
+        }
         if time >= correlation_start {
             times.push(time);
             estimates.push(output.force_estimate[force_estimate_index]);
@@ -347,7 +358,7 @@ pub fn run(
         report_progress(options, step, total_steps);
     }
 
-    let summary = summarise(
+    let mut summary = summarise(
         profile,
         &times,
         &estimates,
@@ -358,6 +369,7 @@ pub fn run(
         total_steps,
         &wall,
     );
+    summary.insert("start_force_peak_n".into(), start_force_peak);
     let force_true = format!("force_{force_name}_true");
     let force_true_series =
         || Series::truth(&force_true, format!("contact force {force_name}, true"));
