@@ -12,24 +12,27 @@
 //! true contact force (from the step, or after the sine's transient), the RMS estimation error
 //! after the transient relative to the commanded amplitude (step height 10 N, sine amplitude
 //! 5 N), and the RMS tracking error of the true force against the command after the transient,
-//! relative to the same amplitude. The runtime's own reference
-//! controller runs the same scenario (same seed, same sensors): the generated controller is the
-//! same law, so the two closed loops coincide up to rounding, sample by sample — the estimated
-//! and the true contact force and every joint's current reference — and in the tracking error.
+//! relative to the same amplitude. The runtime's reference controller runs beside the
+//! generated one on the same measurements and references: the generated controller is the
+//! same law, so their force estimates and current references coincide up to rounding, sample
+//! by sample. The runtime's own scenario (same seed, same sensors) closes its loop through the
+//! reference controller alone and must reach the same figures: the two closed loops coincide
+//! up to rounding until a rounding difference moves one true position across an encoder count
+//! (with 2²⁴ counts that happens on the three-joint arm during the position move), after
+//! which they follow by a one-count different path.
 
 mod manipulator_control_driver;
 
 use manipulator_control_driver::{GeneratedController, compile_model, manipulator, model_text};
-use nalgebra::DVector;
+use nalgebra::{DVector, Vector6};
 use plantc_codegen::Float;
 use plantc_dsl::ir::TaskAxis;
 use plantc_runtime::manipulator::Arm;
-use plantc_runtime::manipulator::control::task_axes;
+use plantc_runtime::manipulator::control::{HybridForceController, TaskReference, task_axes};
 use plantc_runtime::manipulator::scenarios::{self, force};
 use plantc_runtime::manipulator::simulation::ArmSimulation;
 use plantc_runtime::metrics::{correlation, rms_error};
 use plantc_runtime::scenario::RunOptions;
-use plantc_runtime::trace::Trace;
 use plantc_tests::compare::normalised_error;
 
 /// Seed of the sensor noise.
@@ -51,14 +54,16 @@ struct ForceFigures {
 /// Per-sample outputs of one closed-loop run.
 #[derive(Default)]
 struct ForceSeries {
-    /// Name of the force axis (`x`, `y`, `z`), as the trace's columns spell it.
-    axis: String,
     /// Estimated contact force along the force axis, N.
     estimate: Vec<f64>,
     /// True contact force along the force axis, N.
     truth: Vec<f64>,
     /// Current reference of each joint (outer index), A.
     currents: Vec<Vec<f64>>,
+    /// The runtime's reference controller on the same measurements: its force estimate, N.
+    reference_estimate: Vec<f64>,
+    /// And its current references, per joint, A.
+    reference_currents: Vec<Vec<f64>>,
 }
 
 fn run_generated(
@@ -117,6 +122,8 @@ fn run_generated(
     simulation.set_wall(Some(wall));
     simulation.hold_at_rest();
     let mut controller = GeneratedController::start(&model, &source_map, Float::F64);
+    let mut reference_controller =
+        HybridForceController::new(&model, &arm, arm_ir).expect("the model has a force controller");
     let rotation_rows: [[f64; 3]; 3] =
         std::array::from_fn(|row| std::array::from_fn(|column| initial_rotation[(row, column)]));
     let window_start = force::error_window_start(profile);
@@ -128,8 +135,8 @@ fn run_generated(
     let mut final_true_force = 0.0;
     let mut start_force_peak = 0.0_f64;
     let mut series = ForceSeries {
-        axis: force_axis.name().to_owned(),
         currents: vec![Vec::new(); arm_ir.joints.len()],
+        reference_currents: vec![Vec::new(); arm_ir.joints.len()],
         ..ForceSeries::default()
     };
     let total_steps = (duration / model.sample_time).round() as usize;
@@ -152,6 +159,15 @@ fn run_generated(
             &rotation_rows,
             &force_vector,
         );
+        let reference_output = reference_controller.step(
+            &arm,
+            &measurement,
+            &TaskReference {
+                position: position_command,
+                rotation: initial_rotation,
+                force: Vector6::from_column_slice(&force_vector),
+            },
+        );
         let contact = simulation.tool_contact_force()[force_row];
         near_singular_samples += usize::from(output.near_singular);
         if time < force::START_TIME {
@@ -170,6 +186,16 @@ fn run_generated(
         series.estimate.push(output.force_estimate[force_index]);
         series.truth.push(contact);
         for (joint, current) in series.currents.iter_mut().zip(&output.current_reference) {
+            joint.push(*current);
+        }
+        series
+            .reference_estimate
+            .push(reference_output.force_estimate[force_index]);
+        for (joint, current) in series
+            .reference_currents
+            .iter_mut()
+            .zip(reference_output.current_reference.iter())
+        {
             joint.push(*current);
         }
         simulation
@@ -195,8 +221,6 @@ struct ReferenceRun {
     tracking_rms_relative: f64,
     /// Largest true contact force before the force command starts, N.
     start_force_peak: f64,
-    /// The scenario's trace, with the columns [`ForceSeries`] holds.
-    trace: Trace,
 }
 
 /// The runtime's own scenario with its reference controller, same seed and sensors.
@@ -225,7 +249,6 @@ fn run_reference(file: &str, scenario: &str, realistic_sensors: bool) -> Referen
         estimate_rms_relative: figure("force_estimate_rms_error_relative"),
         tracking_rms_relative: figure("force_tracking_rms_error_relative"),
         start_force_peak: figure("start_force_peak_n"),
-        trace: outcome.trace,
     }
 }
 
@@ -234,8 +257,8 @@ const CORRELATION_TARGET: f64 = 0.99;
 /// Highest accepted RMS estimation error after the transient, ÷ the commanded amplitude.
 const ESTIMATE_RMS_TARGET: f64 = 0.03;
 /// Highest accepted RMS error of the true force against the command after the transient, ÷ the
-/// commanded amplitude. Measured (seed 7): steps 0.035 % (three joints) and 0.088 % (two links);
-/// sines 12.7 % (two links, ideal or realistic sensors alike) and 17.2 % (three joints): at the
+/// commanded amplitude. Measured (seed 7): steps 0.105 % (three joints) and 0.088 % (two links);
+/// sines 12.7 % (two links, ideal or realistic sensors alike) and 18.6 % (three joints): at the
 /// sine's 1 Hz the force loop (natural frequency a quarter of the estimator's bandwidth) lags
 /// the command by a deterministic phase, which sensor noise changes by 0.02 points. The bounds
 /// are 5× the steps' worst and 1.2× the sines' worst.
@@ -247,50 +270,44 @@ fn tracking_rms_bound(profile: force::Profile) -> f64 {
 }
 /// Largest true contact force accepted before the force command starts, N: the start must
 /// command no force. Measured (seed 7) with the observers started from the first measurement
-/// and the arm held at rest: see the tests' docs; from a zero observer state the same start
-/// pushed several newtons into the wall within 20 ms.
+/// and the arm held at rest: 0 N (two links), 6.5 mN (three joints, realistic sensors); from a
+/// zero observer state with the arm unpowered, 0.13 N and 6.0 N at 18 ms.
 const START_FORCE_BOUND: f64 = 0.5;
 
-/// Largest difference of a sample of the generated and the reference closed loop, ÷ the peak
-/// of that series over the run. Both run the same law in f64 in a different order of
-/// operations; measured at most 3.5e-11 (the true force of the three-joint sine; the estimates
-/// and currents within 4e-13), so the bound leaves a factor of about 30.
+/// Largest difference of a sample of the generated and the reference controller on the same
+/// samples, ÷ the peak of that series over the run. Both run the same law in f64 in a
+/// different order of operations; measured within 4e-13 before the two ran on shared samples
+/// (when each closed its own loop), so the bound leaves a wide factor.
 const LOCKSTEP_TOLERANCE: f64 = 1e-9;
+/// Largest difference of a figure of this run and of the runtime's scenario (figures relative
+/// to the amplitude, or the correlation). The two closed loops differ by one encoder count
+/// from the first rounding-induced count flip on (module docs); measured at most 7e-5 (the
+/// three-joint sine's estimate RMS error, 2.636 % against 2.643 %), so the bound is 7 times
+/// that, and still 40 times finer than the targets' margins.
+const FIGURE_TOLERANCE: f64 = 5e-4;
 
-/// Compares every series of the generated run with the reference trace's column of it.
-fn assert_lockstep(label: &str, generated: &ForceSeries, reference: &Trace) {
-    let force_axis = &generated.axis;
-    let column = |name: &str| {
-        reference
-            .column(name)
-            .unwrap_or_else(|| panic!("the reference trace has no column {name}"))
-    };
-    let mut pairs = vec![
-        (format!("force_{force_axis}_estimate"), &generated.estimate),
-        (format!("force_{force_axis}_true"), &generated.truth),
-    ];
-    // The reference trace names its commanded currents `<joint>.current_reference`, in joint
-    // order.
-    let current_columns: Vec<&str> = reference
-        .columns()
+/// Compares the generated controller's force estimate and current references with the
+/// reference controller's on the same samples.
+fn assert_lockstep(label: &str, series: &ForceSeries) {
+    let mut pairs = vec![(
+        "force estimate".to_owned(),
+        &series.estimate,
+        &series.reference_estimate,
+    )];
+    for (joint, (ours, theirs)) in series
+        .currents
         .iter()
-        .map(|column| column.name.as_str())
-        .filter(|name| name.ends_with(".current_reference"))
-        .collect();
-    assert_eq!(
-        current_columns.len(),
-        generated.currents.len(),
-        "{label}: one commanded-current column per joint"
-    );
-    for (name, currents) in current_columns.into_iter().zip(&generated.currents) {
-        pairs.push((name.to_owned(), currents));
+        .zip(&series.reference_currents)
+        .enumerate()
+    {
+        pairs.push((format!("joint {joint} current reference"), ours, theirs));
     }
-    for (name, series) in pairs {
-        let error = normalised_error(series, &column(&name));
+    for (name, ours, theirs) in pairs {
+        let error = normalised_error(ours, theirs);
         println!("{label}: {name} differs by {error:.2e} of its peak");
         assert!(
             error <= LOCKSTEP_TOLERANCE,
-            "{label}: the generated and the reference closed loop differ in {name} by {error:e} \
+            "{label}: the generated and the reference controller differ in {name} by {error:e} \
              of its peak"
         );
     }
@@ -355,9 +372,9 @@ fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
              command"
         );
     }
-    // Same law, same sensors and seed: the closed loops coincide up to rounding, sample by
-    // sample, and so do their figures.
-    assert_lockstep(&label, &generated.series, &reference.trace);
+    // Same law on the same samples: the two controllers coincide up to rounding, sample by
+    // sample; the scenario's own loop reaches the same figures.
+    assert_lockstep(&label, &generated.series);
     for (what, ours, theirs) in [
         ("correlation", generated.correlation, reference.correlation),
         (
@@ -372,14 +389,14 @@ fn check(file: &str, profile: force::Profile, realistic_sensors: bool) {
         ),
     ] {
         assert!(
-            (ours - theirs).abs() < 1e-6,
+            (ours - theirs).abs() < FIGURE_TOLERANCE,
             "{label}: {what} {ours} (generated) against {theirs} (reference)"
         );
     }
 }
 
 /// Step, realistic sensors. Measured (seed 7): correlation 0.9976, RMS error 0.25 %,
-/// tracking RMS error 0.088 %.
+/// tracking RMS error 0.088 %, no contact force before the step.
 #[test]
 fn two_link_arm_force_step_with_the_generated_controller() {
     check("two-link-arm.plant", force::Profile::Step, true);
@@ -400,15 +417,16 @@ fn two_link_arm_force_sine_with_ideal_sensors_meets_the_targets() {
     check("two-link-arm.plant", force::Profile::Sine, false);
 }
 
-/// Step on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9977,
-/// RMS error 0.60 %, tracking RMS error 0.035 %.
+/// Step on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9975,
+/// RMS error 0.62 %, tracking RMS error 0.105 %, at most 6.5 mN of contact force before the
+/// step (6.0 N when the observers started from zero state with the arm unpowered).
 #[test]
 fn three_dof_direct_drive_force_step_with_the_generated_controller() {
     check("three-dof-direct-drive.plant", force::Profile::Step, true);
 }
 
-/// Sine on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9992,
-/// RMS error 2.76 %, tracking RMS error 17.2 %.
+/// Sine on the three-joint direct-drive arm, realistic sensors. Measured: correlation 0.9993,
+/// RMS error 2.64 %, tracking RMS error 18.6 %.
 #[test]
 fn three_dof_direct_drive_force_sine_with_the_generated_controller() {
     check("three-dof-direct-drive.plant", force::Profile::Sine, true);

@@ -136,7 +136,8 @@ pub fn located_discrete_bank(
     source_map: &SourceMap,
     path: &str,
 ) -> Result<DiscreteSystem, Vec<Diagnostic>> {
-    discrete_bank(arm, observer, bank, sample_time, method).map_err(|_| not_finite(source_map, path))
+    discrete_bank(arm, observer, bank, sample_time, method)
+        .map_err(|_| not_finite(source_map, path))
 }
 
 /// The statement that starts `bank` (its states in `state_place`) at its equilibrium for the
