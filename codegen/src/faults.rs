@@ -4,7 +4,8 @@
 //! A sample outside this range, or one from which the step computes a non-finite value, is a
 //! fault: the controller keeps its state, returns its last valid output with `fault` set, and
 //! takes the next valid sample as if the faulty one had never come (ARCHITECTURE.md
-//! "Controllers under faults"). The bounds are deliberately loose: they reject only what no
+//! "Controllers under faults"); a standalone observer's `step` does the same with its last
+//! valid estimate. The bounds are deliberately loose: they reject only what no
 //! sensor of a working drive reports, never a legitimate extreme.
 //!
 //! - position: finite and at most 10⁶ rad (m) in magnitude. That is 159 155 turns, beyond the
@@ -107,8 +108,12 @@ pub fn readme_section(controllers: &str, rows: &[BoundRow]) -> String {
          disturbance compensation (on an arm, the gravity compensation) for a period and kick \
          the load. A fault that persists is for the supervisor: `fault` is raised on every \
          faulty sample, and the application should disable the drive after as many \
-         consecutive faults as it tolerates. The observers used on their own make no such \
-         check.\n\n",
+         consecutive faults as it tolerates.\n\n\
+         Each observer's own `step`, used without a controller, checks the inputs it takes \
+         against the same bounds (an estimated reaction torque for finiteness only) and on a \
+         fault likewise keeps its state and returns its last valid estimate (zero before the \
+         first). It raises no flag: an application that counts faults tests its samples \
+         against these constants itself.\n\n",
     );
     out
 }

@@ -16,6 +16,13 @@
 //! - a non-finite or overflowing reference, which makes the step compute a non-finite value
 //!   from valid measurements, is handled the same way.
 //!
+//! Every standalone generated observer (chain `DisturbanceObserver`, `ReactionTorqueObserver`,
+//! `RigidMotionEstimator`, `PositionObserver`, `ModelObserver`; manipulator
+//! `DisturbanceObserver`, `TorqueEstimator`) is driven the same way through each input it
+//! takes, and must keep its state exactly on a faulty sample and return its last valid
+//! estimate (zero before the first), then agree bit for bit with the observer that never saw
+//! the fault.
+//!
 //! The generated code is the one the build script compiled into `plantc_tests`, so the test
 //! adds no crate build.
 
@@ -550,4 +557,237 @@ fn a_velocity_of_1e300_on_the_three_dof_arm_is_a_fault_not_a_nan() {
             .all(|&current| current == 0.0)
     );
     assert_eq!(controller, g::Controller::new());
+}
+
+/// The faulty values of an observer input whose bound is `bound`: those of [`faulty_values`],
+/// except that an unbounded input (a current without a limit, an estimated reaction torque)
+/// is tested with non-finite values only, since any finite value of it is valid.
+fn observer_faulty_values(bound: f64, largest: f64) -> Vec<f64> {
+    faulty_values(bound, largest)
+        .into_iter()
+        .filter(|value| bound.is_finite() || !value.is_finite())
+        .collect()
+}
+
+/// Runs two fresh observers over `samples`, feeding one the result of `corrupt` at the
+/// samples of `pattern` and the other only the valid samples: at a faulty sample the state
+/// must not move and the estimate must be the last valid one (`rest` before the first); at a
+/// valid sample the two must agree bit for bit.
+fn check_observer<B, E>(
+    new: &dyn Fn() -> B,
+    step: &dyn Fn(&mut B, &Sample) -> E,
+    rest: E,
+    samples: &[Sample],
+    pattern: &[usize],
+    corrupt: &dyn Fn(&Sample) -> Sample,
+    context: &str,
+) where
+    B: PartialEq + Copy + std::fmt::Debug,
+    E: PartialEq + Copy + std::fmt::Debug,
+{
+    let (mut faulty, mut clean) = (new(), new());
+    let mut last_valid = rest;
+    for (index, sample) in samples.iter().enumerate() {
+        let context = format!("{context}, sample {index}");
+        if pattern.contains(&index) {
+            let before = faulty;
+            let estimate = step(&mut faulty, &corrupt(sample));
+            assert_eq!(faulty, before, "{context}: the state moved on a fault");
+            assert_eq!(
+                estimate, last_valid,
+                "{context}: not the last valid estimate"
+            );
+        } else {
+            let estimate = step(&mut faulty, sample);
+            assert_eq!(
+                estimate,
+                step(&mut clean, sample),
+                "{context}: differs from the observer that never saw the fault"
+            );
+            last_valid = estimate;
+        }
+    }
+}
+
+/// Every (slot, faulty value) of one input slot list: `slots` pairs a sample slot (0 position,
+/// 1 velocity, 2 current) with the bound of the input fed from it.
+fn observer_faults(slots: &[(usize, f64)], largest: f64) -> Vec<(usize, f64)> {
+    slots
+        .iter()
+        .flat_map(|&(slot, bound)| {
+            observer_faulty_values(bound, largest)
+                .into_iter()
+                .map(move |value| (slot, value))
+        })
+        .collect()
+}
+
+macro_rules! chain_observer_faults {
+    ($module:ident, $file:literal, [$($block:ident),*]) => {
+        mod $module {
+            mod generated {
+                chain_observer_faults!(@precision generated, f64, $file, $module, [$($block),*]);
+            }
+            mod generated_f32 {
+                chain_observer_faults!(@precision generated_f32, f32, $file, $module, [$($block),*]);
+            }
+        }
+    };
+    (@precision $generated:ident, $float:ty, $file:literal, $module:ident, [$($block:ident),*]) => {
+        use super::super::super::*;
+        use plantc_tests::$generated::$module as g;
+
+        type F = $float;
+
+        /// The documented bounds (the current limit as this precision holds it) and the valid
+        /// samples.
+        fn setup() -> ([f64; 3], Vec<Sample>) {
+            let model = model($file);
+            let limit = f64::from(chain(&model).actuator.current_limit as F);
+            let samples = valid_samples(1, &[limit], model.sample_time, 12);
+            (bounds(model.sample_time, limit), samples)
+        }
+
+        /// The estimated reaction torque fed to the position observers: a tenth of the
+        /// sample's current, in N·m (non-finite when the current is).
+        fn reaction_torque(sample: &Sample) -> F {
+            (0.1 * sample.currents[0]) as F
+        }
+
+        /// Runs `step` through every fault of `slots` (slot 2 feeding an unbounded reaction
+        /// torque where `bounded_current` is false) at every pattern.
+        fn run<B, E>(new: &dyn Fn() -> B, step: &dyn Fn(&mut B, &Sample) -> E, rest: E, slots: &[usize], bounded_current: bool, what: &str)
+        where
+            B: PartialEq + Copy + std::fmt::Debug,
+            E: PartialEq + Copy + std::fmt::Debug,
+        {
+            let (bounds, samples) = setup();
+            let slot_bounds: Vec<(usize, f64)> = slots
+                .iter()
+                .map(|&slot| (slot, if slot == 2 && !bounded_current { f64::INFINITY } else { bounds[slot] }))
+                .collect();
+            for (slot, value) in observer_faults(&slot_bounds, f64::from(F::MAX)) {
+                for pattern in FAULT_PATTERNS {
+                    check_observer(new, step, rest, &samples, pattern, &|sample| sample.with(slot, 0, value),
+                        &format!("{} {what} slot {slot} = {value:e}, faults at {pattern:?}", $file));
+                }
+            }
+        }
+
+        $(chain_observer_faults!(@block $block);)*
+    };
+    (@block controller) => {};
+    (@block disturbance) => {
+        #[test]
+        fn disturbance_observer_holds_on_a_faulty_sample() {
+            run(&g::DisturbanceObserver::new,
+                &|observer: &mut g::DisturbanceObserver, sample: &Sample| observer.step(sample.currents[0] as F, sample.velocities[0] as F),
+                0.0, &[1, 2], true, "DisturbanceObserver");
+        }
+    };
+    (@block reaction_torque) => {
+        #[test]
+        fn reaction_torque_observer_holds_on_a_faulty_sample() {
+            run(&g::ReactionTorqueObserver::new,
+                &|observer: &mut g::ReactionTorqueObserver, sample: &Sample| observer.step(sample.currents[0] as F, sample.velocities[0] as F),
+                0.0, &[1, 2], true, "ReactionTorqueObserver");
+        }
+
+        #[test]
+        fn rigid_motion_estimator_holds_on_a_faulty_sample() {
+            run(&g::RigidMotionEstimator::new,
+                &|estimator: &mut g::RigidMotionEstimator, sample: &Sample| estimator.step(reaction_torque(sample)),
+                g::RigidMotion { position: 0.0, velocity: 0.0 }, &[2], false, "RigidMotionEstimator");
+        }
+    };
+    (@block position) => {
+        #[test]
+        fn position_observer_holds_on_a_faulty_sample() {
+            run(&g::PositionObserver::new,
+                &|observer: &mut g::PositionObserver, sample: &Sample| observer.step(sample.positions[0] as F, sample.velocities[0] as F, reaction_torque(sample)),
+                [0.0; g::N_MASSES], &[0, 1, 2], false, "PositionObserver");
+        }
+    };
+    (@block model) => {
+        #[test]
+        fn model_observer_holds_on_a_faulty_sample() {
+            run(&g::ModelObserver::new,
+                &|observer: &mut g::ModelObserver, sample: &Sample| observer.step(sample.positions[0] as F, sample.velocities[0] as F, reaction_torque(sample)),
+                [0.0; g::N_MASSES], &[0, 1, 2], false, "ModelObserver");
+        }
+    };
+}
+
+mod chain_observer_models {
+    plantc_tests::for_each_chain_model!(chain_observer_faults);
+}
+
+macro_rules! arm_observer_faults {
+    ($module:ident, $file:literal) => {
+        mod $module {
+            mod generated {
+                arm_observer_faults!(@precision generated, f64, $file, $module);
+            }
+            mod generated_f32 {
+                arm_observer_faults!(@precision generated_f32, f32, $file, $module);
+            }
+        }
+    };
+    (@precision $generated:ident, $float:ty, $file:literal, $module:ident) => {
+        use super::super::super::*;
+        use plantc_tests::$generated::$module as g;
+
+        type F = $float;
+
+        fn joints(values: &[f64]) -> [F; g::DOF] {
+            ::core::array::from_fn(|joint| values[joint] as F)
+        }
+
+        /// Runs `step` through every fault of the slots `slots` of every joint at every
+        /// pattern.
+        fn run<B, E>(new: &dyn Fn() -> B, step: &dyn Fn(&mut B, &Sample) -> E, rest: E, slots: &[usize], what: &str)
+        where
+            B: PartialEq + Copy + std::fmt::Debug,
+            E: PartialEq + Copy + std::fmt::Debug,
+        {
+            let model = model($file);
+            let limits: Vec<f64> = arm(&model)
+                .joints
+                .iter()
+                .map(|joint| f64::from(joint.motor_or_placeholder().current_limit as F))
+                .collect();
+            let samples = valid_samples(limits.len(), &limits, model.sample_time, 21);
+            for (joint, &limit) in limits.iter().enumerate() {
+                let bounds = bounds(model.sample_time, limit);
+                let slot_bounds: Vec<(usize, f64)> = slots.iter().map(|&slot| (slot, bounds[slot])).collect();
+                for (slot, value) in observer_faults(&slot_bounds, f64::from(F::MAX)) {
+                    for pattern in FAULT_PATTERNS {
+                        check_observer(new, step, rest, &samples, pattern, &|sample| sample.with(slot, joint, value),
+                            &format!("{} {what} joint {joint} slot {slot} = {value:e}, faults at {pattern:?}", $file));
+                    }
+                }
+            }
+        }
+
+        #[test]
+        fn disturbance_observer_holds_on_a_faulty_sample() {
+            run(&g::DisturbanceObserver::new,
+                &|observer: &mut g::DisturbanceObserver, sample: &Sample| observer.step(&joints(&sample.currents), &joints(&sample.velocities)),
+                [0.0; g::DOF], &[1, 2], "DisturbanceObserver");
+        }
+
+        #[test]
+        fn torque_estimator_holds_on_a_faulty_sample() {
+            run(&g::TorqueEstimator::new,
+                &|estimator: &mut g::TorqueEstimator, sample: &Sample| {
+                    estimator.step(&joints(&sample.positions), &joints(&sample.velocities), &joints(&sample.currents))
+                },
+                g::TorqueEstimate { external_torque: [0.0; g::DOF], acceleration: [0.0; g::DOF] },
+                &[0, 1, 2], "TorqueEstimator");
+        }
+    };
+}
+
+mod arm_observer_models {
+    plantc_tests::for_each_manipulator_model!(arm_observer_faults);
 }

@@ -123,6 +123,9 @@ pub struct ChainDesign {
     pub total_mass_inertia: f64,
     /// `"zero-order hold"` or `"Tustin"`.
     pub discretization_name: &'static str,
+    /// The actuator's current limit, A (infinite when the model gives none): sets the
+    /// measured-current bound every observer and the controller check.
+    pub current_limit: f64,
     /// Disturbance observer, if requested.
     pub disturbance: Option<DisturbanceDesign>,
     /// Reaction-torque observer, if requested.
@@ -394,6 +397,7 @@ pub fn design(
         mass_names: chain.masses.iter().map(|mass| mass.name.clone()).collect(),
         total_mass_inertia,
         discretization_name: model.discretization.name(),
+        current_limit: chain.actuator.current_limit,
         disturbance,
         reaction_torque,
         rigid_motion,

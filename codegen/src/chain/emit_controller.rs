@@ -77,7 +77,7 @@ pub fn emit_controller(
         fields.extend(quote!(disturbance_observer: DisturbanceObserver,));
         initial.extend(quote!(disturbance_observer: DisturbanceObserver::new(),));
         observer_steps.extend(quote! {
-            let disturbance = self.disturbance_observer.step(measurement.current, measurement.motor_velocity);
+            let disturbance = self.disturbance_observer.advance(measurement.current, measurement.motor_velocity);
         });
     } else {
         observer_steps.extend(quote!(let disturbance = #zero;));
@@ -86,14 +86,14 @@ pub fn emit_controller(
         fields.extend(quote!(reaction_torque_observer: ReactionTorqueObserver,));
         initial.extend(quote!(reaction_torque_observer: ReactionTorqueObserver::new(),));
         observer_steps.extend(quote! {
-            let reaction_torque = self.reaction_torque_observer.step(measurement.current, measurement.motor_velocity);
+            let reaction_torque = self.reaction_torque_observer.advance(measurement.current, measurement.motor_velocity);
         });
     }
     if design.position.is_some() {
         fields.extend(quote!(position_observer: PositionObserver,));
         initial.extend(quote!(position_observer: PositionObserver::new(),));
         observer_steps.extend(quote! {
-            let recursive_positions = self.position_observer.step(measurement.motor_position, measurement.motor_velocity, reaction_torque);
+            let recursive_positions = self.position_observer.advance(measurement.motor_position, measurement.motor_velocity, reaction_torque);
         });
         output_fields.extend(quote! {
             /// Every mass position in rad from the recursive position observer.
@@ -107,7 +107,7 @@ pub fn emit_controller(
         fields.extend(quote!(model_observer: ModelObserver,));
         initial.extend(quote!(model_observer: ModelObserver::new(),));
         observer_steps.extend(quote! {
-            let model_positions = self.model_observer.step(measurement.motor_position, measurement.motor_velocity, reaction_torque);
+            let model_positions = self.model_observer.advance(measurement.motor_position, measurement.motor_velocity, reaction_torque);
         });
         output_fields.extend(quote! {
             /// Every mass position in rad from the model observer.
@@ -156,10 +156,6 @@ pub fn emit_controller(
     let command = command.emit(float, &mut count);
 
     let sample_time = float_literal(design.sample_time, float);
-    let current_bound =
-        faults::bound_literal(faults::measured_current_bound(pid.current_limit), float);
-    let velocity_bound = faults::bound_literal(faults::velocity_bound(design.sample_time), float);
-    let position_bound = faults::bound_literal(faults::POSITION_BOUND, float);
     let position_arrays =
         usize::from(design.position.is_some()) + usize::from(design.model.is_some());
     // The range test (two comparisons per slot) and one finiteness test per computed value.
@@ -208,17 +204,6 @@ pub fn emit_controller(
     let tokens = quote! {
         #target_doc
         pub const TARGET_MASS: usize = #target_index;
-
-        /// Largest accepted `|Measurement::current|`, A: twice the current limit (`MAX`, that
-        /// is finiteness only, without a limit). Beyond it the sample is a fault.
-        pub const MEASURED_CURRENT_BOUND: #scalar = #current_bound;
-        /// Largest accepted `|Measurement::motor_velocity|`, rad/s: `π/SAMPLE_TIME`, half a
-        /// turn per sample, beyond which the sampled position aliases. Beyond it the sample is
-        /// a fault.
-        pub const MOTOR_VELOCITY_BOUND: #scalar = #velocity_bound;
-        /// Largest accepted `|Measurement::motor_position|`, rad (10⁶ rad, 159 155 turns).
-        /// Beyond it the sample is a fault.
-        pub const MOTOR_POSITION_BOUND: #scalar = #position_bound;
 
         /// What [`Controller::step`] computes in one control period.
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -354,6 +339,27 @@ pub fn emit_controller(
         }
     };
     (tokens, count)
+}
+
+/// The measurement bounds (values from [`crate::faults`]) every chain observer's `step` and
+/// the controller's `step` check, emitted once per crate.
+pub fn emit_measurement_bounds(design: &ChainDesign, float: Float) -> TokenStream {
+    let scalar = float_type(float);
+    let current_bound =
+        faults::bound_literal(faults::measured_current_bound(design.current_limit), float);
+    let velocity_bound = faults::bound_literal(faults::velocity_bound(design.sample_time), float);
+    let position_bound = faults::bound_literal(faults::POSITION_BOUND, float);
+    quote! {
+        /// Largest accepted `|current|` of a measurement, A: twice the current limit (`MAX`,
+        /// that is finiteness only, without a limit). Beyond it the sample is a fault.
+        pub const MEASURED_CURRENT_BOUND: #scalar = #current_bound;
+        /// Largest accepted `|motor_velocity|`, rad/s: `π/SAMPLE_TIME`, half a turn per
+        /// sample, beyond which the sampled position aliases. Beyond it the sample is a fault.
+        pub const MOTOR_VELOCITY_BOUND: #scalar = #velocity_bound;
+        /// Largest accepted `|motor_position|`, rad (10⁶ rad, 159 155 turns). Beyond it the
+        /// sample is a fault.
+        pub const MOTOR_POSITION_BOUND: #scalar = #position_bound;
+    }
 }
 
 /// `&& array[0].is_finite() && …` for every entry of an array of `length`, straight-line.

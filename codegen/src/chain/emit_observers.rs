@@ -49,14 +49,20 @@ fn zero_state(n: usize, float: Float) -> TokenStream {
     quote!([#zero; #length])
 }
 
-/// `new`, `reset` and `Default` for a struct whose only field is `state: [T; n]`.
-fn state_constructors(name: &proc_macro2::Ident, n: usize, float: Float) -> TokenStream {
+/// `new`, `reset` and `Default` for a struct whose fields are `state: [T; n]` and
+/// `last_estimate`, whose value at rest is `rest`.
+fn state_constructors(
+    name: &proc_macro2::Ident,
+    n: usize,
+    rest: &TokenStream,
+    float: Float,
+) -> TokenStream {
     let zero = zero_state(n, float);
     quote! {
         impl #name {
             /// Creates the observer with its state at zero.
             pub const fn new() -> Self {
-                Self { state: #zero }
+                Self { state: #zero, last_estimate: #rest }
             }
 
             /// Sets the state back to zero, as after [`Self::new`].
@@ -69,6 +75,77 @@ fn state_constructors(name: &proc_macro2::Ident, n: usize, float: Float) -> Toke
             fn default() -> Self {
                 Self::new()
             }
+        }
+    }
+}
+
+/// The range test of a current and a rotor velocity (`current`, `motor_velocity`).
+fn current_and_velocity_in_range() -> TokenStream {
+    quote! {
+        (-MEASURED_CURRENT_BOUND..=MEASURED_CURRENT_BOUND).contains(&current)
+            && (-MOTOR_VELOCITY_BOUND..=MOTOR_VELOCITY_BOUND).contains(&motor_velocity)
+    }
+}
+
+/// The comparisons of an observer's checked `step` beyond its step proper (which the
+/// controller runs unchecked): the range tests of its inputs and the estimate's finiteness.
+pub fn guard_cost(observer: GuardedObserver, n_masses: usize) -> OperationCount {
+    let comparisons = match observer {
+        // Two per bounded input, one finiteness test of the estimate.
+        GuardedObserver::CurrentAndVelocity => 2 + 2 + 1,
+        // Position and velocity bounds, the reaction torque's finiteness, every position's.
+        GuardedObserver::Position => 2 + 2 + 1 + n_masses,
+        // The reaction torque's finiteness, then position's and velocity's.
+        GuardedObserver::RigidMotion => 1 + 2,
+    };
+    OperationCount {
+        comparisons,
+        ..OperationCount::default()
+    }
+}
+
+/// The input signatures of the chain's observers, for [`guard_cost`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuardedObserver {
+    /// `step(current, motor_velocity)`: the disturbance and reaction-torque observers.
+    CurrentAndVelocity,
+    /// `step(motor_position, motor_velocity, reaction_torque)`: the position observers.
+    Position,
+    /// `step(reaction_torque)`: the rigid-motion estimator.
+    RigidMotion,
+}
+
+/// The public `step` around the unchecked `advance` (same parameters, `arguments` their
+/// names): a sample failing `in_range`, or one whose estimate fails `finite` (an expression of
+/// `estimate`), leaves the state as it was and returns the last valid estimate
+/// (ARCHITECTURE.md "Controllers under faults").
+fn guarded_step(
+    doc: &TokenStream,
+    parameters: &TokenStream,
+    arguments: &TokenStream,
+    in_range: &TokenStream,
+    finite: &TokenStream,
+    output: &TokenStream,
+) -> TokenStream {
+    quote! {
+        #doc
+        ///
+        /// A faulty sample — an input outside `MEASURED_CURRENT_BOUND`, `MOTOR_VELOCITY_BOUND`
+        /// or `MOTOR_POSITION_BOUND` as it applies, NaN or ±∞, or one from which the step
+        /// computes a non-finite estimate — changes nothing and returns the last valid
+        /// estimate (zero before the first).
+        #[inline]
+        pub fn step(&mut self, #parameters) -> #output {
+            if #in_range {
+                let saved = *self;
+                let estimate = self.advance(#arguments);
+                if #finite {
+                    self.last_estimate = estimate;
+                    return estimate;
+                }
+                *self = saved;
+            }
+            self.last_estimate
         }
     }
 }
@@ -98,23 +175,37 @@ pub fn emit_disturbance_observer(
         human_number(design.nominal_inertia)
     );
     let doc = doc_attributes(doc.trim());
-    let constructors = state_constructors(&name, design.system.n_states(), float);
+    let zero = float_literal(0.0, float);
+    let constructors = state_constructors(&name, design.system.n_states(), &zero, float);
     let state_type = state_array_type(design.system.n_states(), float);
     let discarded = discard_unused(&["current", "motor_velocity"], &step);
+    let public_step = guarded_step(
+        &quote! {
+            /// One control period: takes the motor current in A and the rotor velocity in rad/s
+            /// measured at this sample, and returns the estimated total disturbance torque in N·m.
+        },
+        &quote!(current: #scalar, motor_velocity: #scalar),
+        &quote!(current, motor_velocity),
+        &current_and_velocity_in_range(),
+        &quote!(estimate.is_finite()),
+        &scalar,
+    );
     let tokens = quote! {
         #doc
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             state: #state_type,
+            last_estimate: #scalar,
         }
 
         #constructors
 
         impl #name {
-            /// One control period: takes the motor current in A and the rotor velocity in rad/s
-            /// measured at this sample, and returns the estimated total disturbance torque in N·m.
+            #public_step
+
+            /// The step proper, unchecked (the controller checks its measurement first).
             #[inline]
-            pub fn step(&mut self, current: #scalar, motor_velocity: #scalar) -> #scalar {
+            fn advance(&mut self, current: #scalar, motor_velocity: #scalar) -> #scalar {
                 #discarded
                 #step
                 disturbance
@@ -156,9 +247,22 @@ pub fn emit_reaction_torque_observer(
         human_number(design.inertia)
     );
     let doc = doc_attributes(doc.trim());
-    let constructors = state_constructors(&name, design.system.n_states(), float);
+    let zero = float_literal(0.0, float);
+    let constructors = state_constructors(&name, design.system.n_states(), &zero, float);
     let state_type = state_array_type(design.system.n_states(), float);
     let discarded = discard_unused(&["current"], &step);
+    let public_step = guarded_step(
+        &quote! {
+            /// One control period: takes the motor current in A and the rotor velocity in rad/s
+            /// measured at this sample, and returns the estimated reaction torque of the chain on
+            /// the rotor in N·m.
+        },
+        &quote!(current: #scalar, motor_velocity: #scalar),
+        &quote!(current, motor_velocity),
+        &current_and_velocity_in_range(),
+        &quote!(estimate.is_finite()),
+        &scalar,
+    );
     let tokens = quote! {
         #friction_function
 
@@ -166,16 +270,17 @@ pub fn emit_reaction_torque_observer(
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             state: #state_type,
+            last_estimate: #scalar,
         }
 
         #constructors
 
         impl #name {
-            /// One control period: takes the motor current in A and the rotor velocity in rad/s
-            /// measured at this sample, and returns the estimated reaction torque of the chain on
-            /// the rotor in N·m.
+            #public_step
+
+            /// The step proper, unchecked (the controller checks its measurement first).
             #[inline]
-            pub fn step(&mut self, current: #scalar, motor_velocity: #scalar) -> #scalar {
+            fn advance(&mut self, current: #scalar, motor_velocity: #scalar) -> #scalar {
                 #discarded
                 let friction = identified_friction_torque(motor_velocity);
                 #step
@@ -269,7 +374,8 @@ fn position_observer_type(
     float: Float,
 ) -> TokenStream {
     let scalar = float_type(float);
-    let constructors = state_constructors(name, n_states, float);
+    let zero = float_literal(0.0, float);
+    let constructors = state_constructors(name, n_states, &quote!([#zero; N_MASSES]), float);
     let state_type = state_array_type(n_states, float);
     let discarded = discard_unused(
         &["motor_position", "motor_velocity", "reaction_torque"],
@@ -280,19 +386,34 @@ fn position_observer_type(
          and the estimated reaction torque in N·m, and returns the estimated position of every mass \
          in rad, from the rotor outwards."
     ));
+    let public_step = guarded_step(
+        &step_doc,
+        &quote!(motor_position: #scalar, motor_velocity: #scalar, reaction_torque: #scalar),
+        &quote!(motor_position, motor_velocity, reaction_torque),
+        &quote! {
+            (-MOTOR_POSITION_BOUND..=MOTOR_POSITION_BOUND).contains(&motor_position)
+                && (-MOTOR_VELOCITY_BOUND..=MOTOR_VELOCITY_BOUND).contains(&motor_velocity)
+                && reaction_torque.is_finite()
+        },
+        &quote!(estimate.iter().all(|position| position.is_finite())),
+        &quote!([#scalar; N_MASSES]),
+    );
     quote! {
         #doc
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             state: #state_type,
+            last_estimate: [#scalar; N_MASSES],
         }
 
         #constructors
 
         impl #name {
-            #step_doc
+            #public_step
+
+            /// The step proper, unchecked (the controller checks its measurement first).
             #[inline]
-            pub fn step(&mut self, motor_position: #scalar, motor_velocity: #scalar, reaction_torque: #scalar) -> [#scalar; N_MASSES] {
+            fn advance(&mut self, motor_position: #scalar, motor_velocity: #scalar, reaction_torque: #scalar) -> [#scalar; N_MASSES] {
                 #discarded
                 #body
             }
@@ -489,15 +610,20 @@ pub fn emit_rigid_motion_estimator(
         }
 
         #doc
+        ///
+        /// A non-finite reaction torque, or one from which the step computes a non-finite
+        /// estimate, changes nothing and returns the last valid estimate (the origin at rest
+        /// before the first).
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             state: [#scalar; 2],
+            last_estimate: RigidMotion,
         }
 
         impl #name {
             /// Creates the estimator at rest at the origin (`c_2 = c_3 = 0`).
             pub const fn new() -> Self {
-                Self { state: [#zero; 2] }
+                Self { state: [#zero; 2], last_estimate: RigidMotion { position: #zero, velocity: #zero } }
             }
 
             /// Sets the estimate back to rest at the origin, as after [`Self::new`].
@@ -513,8 +639,25 @@ pub fn emit_rigid_motion_estimator(
 
             /// One control period: takes the estimated reaction torque in N·m and returns the
             /// rigid-motion estimate at this sample, then integrates the torque over the period.
+            /// A faulty sample (see the type's docs) changes nothing and returns the last
+            /// valid estimate.
             #[inline]
             pub fn step(&mut self, reaction_torque: #scalar) -> RigidMotion {
+                if reaction_torque.is_finite() {
+                    let saved = *self;
+                    let estimate = self.advance(reaction_torque);
+                    if estimate.position.is_finite() && estimate.velocity.is_finite() {
+                        self.last_estimate = estimate;
+                        return estimate;
+                    }
+                    *self = saved;
+                }
+                self.last_estimate
+            }
+
+            /// The step proper, unchecked.
+            #[inline]
+            fn advance(&mut self, reaction_torque: #scalar) -> RigidMotion {
                 #discarded
                 #step
                 RigidMotion { position, velocity }

@@ -28,6 +28,7 @@ use quote::quote;
 
 use crate::emit::{OperationCount, float_literal, float_type};
 use crate::{EmitOptions, Float};
+use emit_observers::GuardedObserver;
 
 /// The cost of one generated function per call.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -77,42 +78,65 @@ pub fn emit_design(design: &design::ChainDesign, float: Float) -> ChainEmission 
         pub const MASS_NAMES: [&str; N_MASSES] = [#(#names),*];
     };
     tokens.extend(emit_controller::emit_measurement(float));
+    tokens.extend(emit_controller::emit_measurement_bounds(design, float));
     let mut counts = Vec::new();
     let mut record = |function: &str, count: OperationCount| {
         counts.push(FunctionOperationCount {
             function: function.to_owned(),
             count,
         });
-        count
     };
     let mut disturbance_cost = OperationCount::default();
     let mut reaction_cost = OperationCount::default();
     let mut position_cost = OperationCount::default();
     let mut model_cost = OperationCount::default();
+    // An observer's own `step` checks its inputs; the controller runs the unchecked step
+    // proper, so its cost adds the observers' costs without their guards.
+    let n_masses = design.mass_names.len();
+    let guard = |observer| emit_observers::guard_cost(observer, n_masses);
     if let Some(block) = &design.disturbance {
         let (items, count) = emit_observers::emit_disturbance_observer(block, float);
         tokens.extend(items);
-        disturbance_cost = record("DisturbanceObserver::step", count);
+        record(
+            "DisturbanceObserver::step",
+            count + guard(GuardedObserver::CurrentAndVelocity),
+        );
+        disturbance_cost = count;
     }
     if let Some(block) = &design.reaction_torque {
         let (items, count) = emit_observers::emit_reaction_torque_observer(block, float);
         tokens.extend(items);
-        reaction_cost = record("ReactionTorqueObserver::step", count);
+        record(
+            "ReactionTorqueObserver::step",
+            count + guard(GuardedObserver::CurrentAndVelocity),
+        );
+        reaction_cost = count;
     }
     if let Some(system) = &design.rigid_motion {
         let (items, count) = emit_observers::emit_rigid_motion_estimator(system, design, float);
         tokens.extend(items);
-        record("RigidMotionEstimator::step", count);
+        record(
+            "RigidMotionEstimator::step",
+            count + guard(GuardedObserver::RigidMotion),
+        );
     }
     if let Some(block) = &design.position {
         let (items, count) = emit_observers::emit_position_observer(block, design, float);
         tokens.extend(items);
-        position_cost = record("PositionObserver::step", count);
+        record(
+            "PositionObserver::step",
+            count + guard(GuardedObserver::Position),
+        );
+        position_cost = count;
     }
     if let Some(block) = &design.model {
         let (items, count) = emit_observers::emit_model_observer(block, design, float);
         tokens.extend(items);
-        model_cost = record("ModelObserver::step", count);
+        record(
+            "ModelObserver::step",
+            count + guard(GuardedObserver::Position),
+        );
+        model_cost = count;
     }
     if let Some(pid) = &design.pid {
         let (items, own) = emit_controller::emit_controller(design, pid, float);

@@ -56,7 +56,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
                 quote!(torque_estimator: TorqueEstimator,),
                 quote!(torque_estimator: TorqueEstimator::new(),),
                 quote! {
-                    let torque_estimate = self.torque_estimator.step(
+                    let torque_estimate = self.torque_estimator.advance(
                         &measurement.positions,
                         &measurement.velocities,
                         &measurement.currents,
@@ -167,7 +167,7 @@ pub fn emit_acceleration_controller(arm: &Manipulator, float: Float) -> TokenStr
             /// The step proper; `None` when it computed a non-finite value, and the caller
             /// then restores the state it saved before.
             fn advance(&mut self, measurement: &JointMeasurement, reference: &JointReference) -> Option<JointControlOutput> {
-                let disturbance = self.disturbance_observer.step(&measurement.currents, &measurement.velocities);
+                let disturbance = self.disturbance_observer.advance(&measurement.currents, &measurement.velocities);
                 #estimator_step
                 let unsaturated: [#float_type; DOF] = [#(#unsaturated),*];
                 let finite = all_finite(&unsaturated) && all_finite(&disturbance) #estimate_finite;

@@ -101,10 +101,14 @@ pub fn emit(
         acceleration::emit_joint_measurement(options.float)
     };
     let hybrid_controller = control::emit_controllers(arm, source_map, options)?;
-    let fault_support = if controller.is_empty() && hybrid_controller.is_empty() {
+    // Every observer and controller checks its samples (ARCHITECTURE.md "Controllers under
+    // faults"; a controller needs an observer); only the torque estimator and the controllers
+    // (the hybrid one needs the estimator) check positions.
+    let checks_positions = arm.observers.reaction_torque.is_some() || !controller.is_empty();
+    let fault_support = if observers.is_empty() {
         TokenStream::new()
     } else {
-        control::faults::emit_fault_support(arm, model.sample_time, options.float)
+        control::faults::emit_fault_support(arm, model.sample_time, checks_positions, options.float)
     };
     let sample_time = crate::emit::float_literal(model.sample_time, options.float);
     let sample_time_doc = format!(

@@ -122,10 +122,16 @@ fn disturbance_observer(
         /// discretised at compile time. State zero after `new` and `reset`; the first `step`
         /// after either starts from its own sample (each state at its equilibrium for that
         /// sample held constant), so the first estimate is `K_tn I`, not a velocity transient.
+        ///
+        /// A sample outside `VELOCITY_BOUND` or `MEASURED_CURRENT_BOUNDS` (NaN and ±∞
+        /// included), or one from which the step computes a non-finite estimate, is a fault:
+        /// the state stays as it was and `step` returns the last valid estimate (zero before
+        /// the first), as every controller `step` does.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct DisturbanceObserver {
             state: [#float_type; DOF],
             started: bool,
+            last_estimate: [#float_type; DOF],
         }
 
         impl Default for DisturbanceObserver {
@@ -137,7 +143,7 @@ fn disturbance_observer(
         impl DisturbanceObserver {
             /// All states zero, not started.
             pub const fn new() -> Self {
-                DisturbanceObserver { state: [#zero; DOF], started: false }
+                DisturbanceObserver { state: [#zero; DOF], started: false, last_estimate: [#zero; DOF] }
             }
 
             /// Zeroes every state; the next `step` starts from its sample again.
@@ -147,8 +153,23 @@ fn disturbance_observer(
 
             /// `τ̂_dis[k]` (N·m, N) from the motor currents (A) and joint velocities (rad/s, m/s)
             /// of sample `k`; then advances to `k + 1`. The first call after `new` or `reset`
-            /// starts every state at its equilibrium for this sample.
+            /// starts every state at its equilibrium for this sample. A faulty sample (see the
+            /// type's docs) changes nothing and returns the last valid estimate.
             pub fn step(&mut self, currents: &[#float_type; DOF], velocities: &[#float_type; DOF]) -> [#float_type; DOF] {
+                if velocities_in_range(velocities) && currents_in_range(currents) {
+                    let saved = *self;
+                    let estimate = self.advance(currents, velocities);
+                    if all_finite(&estimate) {
+                        self.last_estimate = estimate;
+                        return estimate;
+                    }
+                    *self = saved;
+                }
+                self.last_estimate
+            }
+
+            /// The step proper, unchecked (the controllers check their measurement first).
+            fn advance(&mut self, currents: &[#float_type; DOF], velocities: &[#float_type; DOF]) -> [#float_type; DOF] {
                 if !self.started {
                     self.start(currents, velocities);
                 }
@@ -234,12 +255,18 @@ fn torque_estimator(
         /// `step` after either starts from its own sample: the previous velocities and currents
         /// are that sample's, and the low-pass sits at its equilibrium for that sample's model
         /// input.
+        ///
+        /// A sample outside `POSITION_BOUND`, `VELOCITY_BOUND` or `MEASURED_CURRENT_BOUNDS`
+        /// (NaN and ±∞ included), or one from which the step computes a non-finite estimate,
+        /// is a fault: the state stays as it was and `step` returns the last valid estimate
+        /// (zero before the first), as every controller `step` does.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct TorqueEstimator {
             previous_velocities: [#float_type; DOF],
             previous_currents: [#float_type; DOF],
             filter_state: [#float_type; DOF],
             started: bool,
+            last_estimate: TorqueEstimate,
         }
 
         impl Default for TorqueEstimator {
@@ -256,6 +283,10 @@ fn torque_estimator(
                     previous_currents: [#zero; DOF],
                     filter_state: [#zero; DOF],
                     started: false,
+                    last_estimate: TorqueEstimate {
+                        external_torque: [#zero; DOF],
+                        acceleration: [#zero; DOF],
+                    },
                 }
             }
 
@@ -267,8 +298,28 @@ fn torque_estimator(
             /// The estimate at sample `k` from the joint positions (rad, m), velocities (rad/s,
             /// m/s) and motor currents (A, each the current held over the period before the
             /// sample); then advances to `k + 1`. The first call after `new` or `reset` starts
-            /// from this sample (see the type's docs).
+            /// from this sample (see the type's docs). A faulty sample (see the type's docs)
+            /// changes nothing and returns the last valid estimate.
             pub fn step(
+                &mut self,
+                positions: &[#float_type; DOF],
+                velocities: &[#float_type; DOF],
+                currents: &[#float_type; DOF],
+            ) -> TorqueEstimate {
+                if joint_samples_in_range(positions, velocities, currents) {
+                    let saved = *self;
+                    let estimate = self.advance(positions, velocities, currents);
+                    if all_finite(&estimate.external_torque) && all_finite(&estimate.acceleration) {
+                        self.last_estimate = estimate;
+                        return estimate;
+                    }
+                    *self = saved;
+                }
+                self.last_estimate
+            }
+
+            /// The step proper, unchecked (the controllers check their measurement first).
+            fn advance(
                 &mut self,
                 positions: &[#float_type; DOF],
                 velocities: &[#float_type; DOF],

@@ -2,11 +2,14 @@
 //! [`crate::faults`]).
 //!
 //! Out: `MEASURED_CURRENT_BOUNDS`, `VELOCITY_BOUND`, `POSITION_BOUND` and the private
-//! `joint_samples_in_range` and `all_finite`, emitted once per crate when the arm has an
-//! acceleration controller or a hybrid controller. A controller's `step` calls
+//! range tests (`velocities_in_range`, `currents_in_range`, and, where a torque estimator or a
+//! controller uses it, `joint_samples_in_range`) and `all_finite`, emitted once per crate when
+//! the arm has an observer or a controller. A controller's `step` calls
 //! `joint_samples_in_range` before touching its state, saves the state, runs the step proper
 //! and restores the saved state unless every computed value passed `all_finite` (see
-//! [`hold_on_fault`]).
+//! [`hold_on_fault`]); each observer's own `step` does the same on its inputs and returns its
+//! last valid estimate on a fault. The controllers run their observers' unchecked step
+//! proper, since they have checked the sample already.
 
 use plantc_dsl::ir::Manipulator;
 use proc_macro2::TokenStream;
@@ -15,8 +18,14 @@ use quote::quote;
 use crate::faults;
 use crate::{Float, emit::float_type};
 
-/// The shared bounds and checks for `arm` at the control period `sample_time`.
-pub fn emit_fault_support(arm: &Manipulator, sample_time: f64, float: Float) -> TokenStream {
+/// The shared bounds and checks for `arm` at the control period `sample_time`; the
+/// three-slot test only when `whole_samples` (something checks a position).
+pub fn emit_fault_support(
+    arm: &Manipulator,
+    sample_time: f64,
+    whole_samples: bool,
+    float: Float,
+) -> TokenStream {
     let f = float_type(float);
     let current_bounds = arm.joints.iter().map(|joint| {
         faults::bound_literal(
@@ -26,6 +35,19 @@ pub fn emit_fault_support(arm: &Manipulator, sample_time: f64, float: Float) -> 
     });
     let velocity_bound = faults::bound_literal(faults::velocity_bound(sample_time), float);
     let position_bound = faults::bound_literal(faults::POSITION_BOUND, float);
+    let whole_sample_test = if whole_samples {
+        quote! {
+            /// True when every joint's position, velocity and current lies inside its bound
+            /// (false for NaN).
+            fn joint_samples_in_range(positions: &[#f; DOF], velocities: &[#f; DOF], currents: &[#f; DOF]) -> bool {
+                positions.iter().all(|position| (-POSITION_BOUND..=POSITION_BOUND).contains(position))
+                    && velocities_in_range(velocities)
+                    && currents_in_range(currents)
+            }
+        }
+    } else {
+        TokenStream::new()
+    };
     quote! {
         /// Largest accepted `|currents[i]|` of a measurement, A: twice joint `i`'s current
         /// limit (`MAX`, that is finiteness only, without a limit). Beyond it the sample is a
@@ -37,16 +59,20 @@ pub fn emit_fault_support(arm: &Manipulator, sample_time: f64, float: Float) -> 
         /// Largest accepted `|positions[i]|`, rad (m): 10⁶. Beyond it the sample is a fault.
         pub const POSITION_BOUND: #f = #position_bound;
 
-        /// True when every joint's position, velocity and current lies inside its bound
-        /// (false for NaN).
-        fn joint_samples_in_range(positions: &[#f; DOF], velocities: &[#f; DOF], currents: &[#f; DOF]) -> bool {
-            positions.iter().all(|position| (-POSITION_BOUND..=POSITION_BOUND).contains(position))
-                && velocities.iter().all(|velocity| (-VELOCITY_BOUND..=VELOCITY_BOUND).contains(velocity))
-                && currents
-                    .iter()
-                    .zip(&MEASURED_CURRENT_BOUNDS)
-                    .all(|(current, bound)| (-*bound..=*bound).contains(current))
+        /// True when every joint's velocity lies inside `VELOCITY_BOUND` (false for NaN).
+        fn velocities_in_range(velocities: &[#f; DOF]) -> bool {
+            velocities.iter().all(|velocity| (-VELOCITY_BOUND..=VELOCITY_BOUND).contains(velocity))
         }
+
+        /// True when every joint's measured current lies inside its bound (false for NaN).
+        fn currents_in_range(currents: &[#f; DOF]) -> bool {
+            currents
+                .iter()
+                .zip(&MEASURED_CURRENT_BOUNDS)
+                .all(|(current, bound)| (-*bound..=*bound).contains(current))
+        }
+
+        #whole_sample_test
 
         /// True when every entry of `values` is finite.
         fn all_finite<const N: usize>(values: &[#f; N]) -> bool {

@@ -378,9 +378,9 @@ pub fn emit_controllers(
                 let velocities = &measurement.velocities;
                 let currents = &measurement.currents;
                 #reference_unused
-                let disturbance = self.disturbance_observer.step(currents, velocities);
+                let disturbance = self.disturbance_observer.advance(currents, velocities);
                 let TorqueEstimate { external_torque, acceleration: acceleration_estimate } =
-                    self.torque_estimator.step(positions, velocities, currents);
+                    self.torque_estimator.advance(positions, velocities, currents);
                 let jacobian = tool_jacobian(positions);
                 let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];
                 let gram = Self::gram(&task_jacobian);

@@ -65,8 +65,9 @@ fn two_link_arm_emits_a_panic_free_controller_calling_the_dynamics_by_name() {
         "measurement: &Measurement,",
         "reference: &Reference,",
         ") -> ControlOutput {",
-        "self.disturbance_observer.step(currents, velocities)",
-        ".step(positions, velocities, currents)",
+        // The controller checked the sample: it runs its observers' unchecked step proper.
+        "self.disturbance_observer.advance(currents, velocities)",
+        ".advance(positions, velocities, currents)",
         "tool_jacobian(positions)",
         "tool_jacobian_dot_qd(positions, velocities)",
         "tool_pose(positions)",
