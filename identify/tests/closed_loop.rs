@@ -223,9 +223,15 @@ fn arm_force_control_built_from_the_identified_friction_tracks_like_the_truth() 
     let truth = friction_only_truth(&nominal, &load("models/truth/three-dof-direct-drive.plant"));
     let identified = Loaded::from_source(identified_arm(&nominal, &truth).identified_plant);
     check_regenerates(&identified, &nominal);
-    // Measurably worse: 4 × and 1.2 ×, well inside the measured 9.3 × and 1.36 × and far
-    // outside the identified model's ±10 % (the step: ±10 mN, [`assert_like_truth`]).
-    for (scenario, worse) in [("force-step", 4.0), ("force-sine", 1.2)] {
+    // Since the force scenarios start with the arm held at rest and the observers started
+    // from the first measurement (no push into the wall before the command), the sine
+    // measured truth 0.9455 N and nominal 1.10 × that (the figures above are from the
+    // earlier start, which pushed 6 N into the wall).
+    // Measurably worse: 4 × and 1.05 ×, inside the measured 9.3 × and 1.10 ×. The step's bound
+    // lies far outside the identified model's tolerance (±10 mN, [`assert_like_truth`]); the
+    // sine's 1.10 × now lies inside its ±10 %, so for the sine this only shows the nominal
+    // worse, not worse than the identified model.
+    for (scenario, worse) in [("force-step", 4.0), ("force-sine", 1.05)] {
         let with_truth = force_tracking_rms(&truth, &truth, scenario);
         let with_identified = force_tracking_rms(&identified, &truth, scenario);
         let with_nominal = force_tracking_rms(&nominal, &truth, scenario);
