@@ -442,9 +442,57 @@ mod tests {
     #[test]
     fn pole_moduli_of_rotation_are_one() {
         let phi = DMatrix::from_row_slice(2, 2, &[0.6, -0.8, 0.8, 0.6]);
-        for modulus in pole_moduli(&phi).expect("moduli") {
+        let moduli = pole_moduli(&phi).expect("moduli");
+        assert_eq!(moduli.len(), 2, "one modulus per pole");
+        for modulus in moduli {
             assert_relative_eq!(modulus, 1.0, max_relative = 1e-14);
         }
+    }
+
+    #[test]
+    fn foh_of_several_inputs_is_the_foh_of_each_input_alone() {
+        // The discretisation is linear in the inputs: with three inputs (more than the two
+        // that the augmented matrix's size formula could get right by accident) each column
+        // of Γ′ and D′ is the first-order hold of that input alone.
+        let system = ContinuousSystem {
+            a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -900.0, -3.0]),
+            b: DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 2.0, 0.0, 1.0, -1.0]),
+            c: DMatrix::from_row_slice(1, 2, &[1.0, 0.5]),
+            d: DMatrix::from_row_slice(1, 3, &[0.0, 0.25, 0.0]),
+        };
+        let ts = 1e-3;
+        let together = first_order_hold(&system, ts).expect("foh");
+        for input in 0..3 {
+            let alone = ContinuousSystem {
+                b: system.b.columns(input, 1).into_owned(),
+                d: system.d.columns(input, 1).into_owned(),
+                ..system.clone()
+            };
+            let single = first_order_hold(&alone, ts).expect("foh");
+            // The exponentials differ in size (and so in their scaling), hence in rounding only.
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) + 1e-18;
+            for (got, want) in together.phi.iter().zip(single.phi.iter()) {
+                assert!(close(*got, *want), "Φ: {got:e} vs {want:e}");
+            }
+            for state in 0..2 {
+                let (got, want) = (together.gamma[(state, input)], single.gamma[(state, 0)]);
+                assert!(
+                    close(got, want),
+                    "Γ′[{state}, {input}]: {got:e} vs {want:e}"
+                );
+            }
+            let (got, want) = (together.d[(0, input)], single.d[(0, 0)]);
+            assert!(close(got, want), "D′[0, {input}]: {got:e} vs {want:e}");
+        }
+    }
+
+    #[test]
+    fn the_interpolating_method_is_named_as_it_is_computed() {
+        assert_eq!(interpolating_name(Discretization::Zoh), "first-order hold");
+        assert_eq!(
+            interpolating_name(Discretization::Tustin),
+            Discretization::Tustin.name()
+        );
     }
     #[test]
     fn structural_zeros_follow_the_graph_of_the_continuous_system() {
