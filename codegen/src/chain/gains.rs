@@ -105,11 +105,11 @@ pub fn solve_filter_dare(
             return None;
         }
         if change <= 1e-15 * size {
-            break;
+            let residual = dare_residual(phi, c, q, r, &h);
+            return (residual <= 1e-9 * h.norm().max(q.norm())).then_some(h);
         }
     }
-    let residual = dare_residual(phi, c, q, r, &h);
-    (residual <= 1e-9 * h.norm().max(q.norm())).then_some(h)
+    None
 }
 
 /// Frobenius norm of `Φ P Φᵀ − Φ P Cᵀ (C P Cᵀ + R)⁻¹ C P Φᵀ + Q − P`.
@@ -203,6 +203,11 @@ mod tests {
         let phi = DMatrix::from_element(1, 1, a);
         let c = DMatrix::from_element(1, 1, 1.0);
         let p = solve_filter_dare(&phi, &c, &DMatrix::from_element(1, 1, q), r).expect("converges");
+        assert_relative_eq!(
+            kalman_gain(&p, &c, r)[0],
+            p[(0, 0)] / (p[(0, 0)] + r),
+            max_relative = 1e-15
+        );
         let b = r - a * a * r - q;
         let expected = (-b + (b * b + 4.0 * q * r).sqrt()) / 2.0;
         assert_relative_eq!(p[(0, 0)], expected, max_relative = 1e-13);
@@ -271,6 +276,15 @@ mod tests {
     }
 
     #[test]
+    fn an_unseen_random_walk_has_no_steady_state_covariance() {
+        // Φ = 1, C = 0, Q = 1: P doubles with every doubling step and never converges; after
+        // 100 steps `P + Q − P` rounds to 0, so only the convergence test can refuse it.
+        let one = DMatrix::from_element(1, 1, 1.0);
+        let unseen = DMatrix::zeros(1, 1);
+        assert_eq!(solve_filter_dare(&one, &unseen, &one, 1.0), None);
+    }
+
+    #[test]
     fn a_dare_without_a_symmetric_solution_is_rejected() {
         // An asymmetric Q: P is symmetric by construction, so the residual keeps Q's
         // antisymmetric part, ‖(Q − Qᵀ)/2‖ = 0.5·√2, far above 1e-9 ‖P‖.
@@ -307,20 +321,24 @@ mod tests {
         assert_eq!(luenberger_gain(&decoupled, &first, &poles, ts), None);
     }
 
-    #[test]
-    fn pole_placement_on_six_states_with_spread_poles() {
-        // Three oscillators at 50, 150 and 270 rad/s, all measured through one sum, and poles
-        // from 100 to 2000 rad/s: the scaling by their geometric mean keeps Ackermann's
-        // formula accurate where the raw observability matrix of Φ is nearly singular.
-        let ts = 1e-3;
+    /// Three oscillators at 50, 150 and 270 rad/s, all measured through one sum.
+    fn three_oscillators(ts: f64) -> (DMatrix<f64>, DMatrix<f64>) {
         let mut a = DMatrix::<f64>::zeros(6, 6);
         for (block, omega) in [50.0_f64, 150.0, 270.0].iter().enumerate() {
             a[(2 * block, 2 * block + 1)] = 1.0;
             a[(2 * block + 1, 2 * block)] = -omega * omega;
             a[(2 * block + 1, 2 * block + 1)] = -0.02 * omega;
         }
-        let phi = (a * ts).exp();
         let c = DMatrix::from_row_slice(1, 6, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        ((a * ts).exp(), c)
+    }
+
+    #[test]
+    fn pole_placement_on_six_states_with_spread_poles() {
+        // Poles from 100 to 2000 rad/s: the scaling by their geometric mean keeps Ackermann's
+        // formula accurate where the raw observability matrix of Φ is nearly singular.
+        let ts = 1e-3;
+        let (phi, c) = three_oscillators(ts);
         let rates = [100.0_f64, 180.0, 320.0, 560.0, 1000.0, 2000.0];
         let poles: Vec<f64> = rates.iter().map(|rate| (-rate * ts).exp()).collect();
         let gain = luenberger_gain(&phi, &c, &poles, ts).expect("placeable");
@@ -339,5 +357,62 @@ mod tests {
         for (got, want) in achieved.iter().zip(&wanted) {
             assert_relative_eq!(*got, *want, max_relative = 1e-6);
         }
+    }
+
+    #[test]
+    fn the_dare_solution_scales_with_the_noise_levels() {
+        // P(αQ, αR) = α P(Q, R): the stopping rule and the acceptance test are relative, so
+        // very small and very large noise levels are solved as accurately as moderate ones.
+        let (phi, c) = oscillator(300.0, 0.1, 1e-3);
+        let q = DMatrix::from_row_slice(2, 2, &[1e-6, 0.0, 0.0, 1e-2]);
+        let reference = solve_filter_dare(&phi, &c, &q, 1e-4).expect("converges");
+        for alpha in [1e-8, 1e8] {
+            let scaled =
+                solve_filter_dare(&phi, &c, &(&q * alpha), 1e-4 * alpha).expect("converges");
+            let error = (scaled / alpha - &reference).norm() / reference.norm();
+            assert!(error < 1e-9, "α = {alpha:e}: relative error {error:e}");
+        }
+    }
+
+    #[test]
+    fn a_stationary_state_keeps_its_zero_row_in_the_observability_matrix() {
+        // Φ = I: C F = 0, so the second row is zero and must stay zero (not 0/0).
+        let phi = DMatrix::<f64>::identity(2, 2);
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        assert_eq!(observability(&phi, &c, 1e-3), (1, 0.0));
+    }
+
+    #[test]
+    fn the_observability_threshold_is_relative_to_the_largest_singular_value() {
+        // Φ = diag(1/2, 1/2 − δ/2), C = [1, 1]: the two unit rows of the observability matrix
+        // meet at an angle δ/2, so σ_min/σ_max = δ/4 (σ_max = √2). δ = 3e-10 is below the
+        // threshold of 1e-10 relative, δ = 6e-10 above it.
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+        for (delta, rank) in [(3e-10, 1), (6e-10, 2)] {
+            let phi = DMatrix::from_row_slice(2, 2, &[0.5, 0.0, 0.0, 0.5 - 0.5 * delta]);
+            let (found, smallest) = observability(&phi, &c, 1e-3);
+            assert_eq!(found, rank, "δ = {delta:e}");
+            assert_relative_eq!(smallest, delta / 4.0, max_relative = 1e-4);
+        }
+    }
+
+    #[test]
+    fn every_output_row_enters_the_observability_matrix() {
+        // Two outputs see the first two of three decoupled states: rank 2, and the third
+        // state is not seen at all.
+        let phi = DMatrix::from_row_slice(3, 3, &[0.9, 0.0, 0.0, 0.0, 0.8, 0.0, 0.0, 0.0, 0.7]);
+        let c = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(observability(&phi, &c, 1e-3), (2, 0.0));
+        let all = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(observability(&phi, &all, 1e-3).0, 3);
+    }
+
+    #[test]
+    fn six_crowded_modes_are_observable_through_one_sum() {
+        // The eigenvalues of Φ all lie within 0.3 of 1 and the rows C Fᵏ grow by about
+        // 270² per power: only the shift by I and the row normalisation keep rank 6.
+        let (phi, c) = three_oscillators(1e-3);
+        let (rank, smallest) = observability(&phi, &c, 1e-3);
+        assert_eq!(rank, 6, "smallest relative singular value {smallest:e}");
     }
 }
