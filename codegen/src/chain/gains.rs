@@ -405,6 +405,13 @@ mod tests {
         assert_eq!(observability(&phi, &c, 1e-3), (2, 0.0));
         let all = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
         assert_eq!(observability(&phi, &all, 1e-3).0, 3);
+        // An integrator (Φ = 1) measured directly by the second output: C F does not see it,
+        // only the rows of power 0 do.
+        let integrator = DMatrix::from_row_slice(2, 2, &[0.9, 0.0, 0.0, 1.0]);
+        assert_eq!(
+            observability(&integrator, &DMatrix::identity(2, 2), 1e-3).0,
+            2
+        );
     }
 
     #[test]
