@@ -251,4 +251,12 @@ fn the_arena_lists_every_node_it_stores() {
     );
     assert_eq!(arena.id_at(1), sine);
     assert_eq!(sine.index(), 1);
+    let one = arena.one();
+    assert!(arena.is_constant(one, 1.0));
+    assert!(!arena.is_constant(one, 0.0) && !arena.is_constant(x, 1.0));
+    // A positive constant term is stored as it is: `1 + x` adds its sum and nothing else.
+    let before = arena.len();
+    let sum = arena.add(one, x);
+    assert_eq!(arena.len(), before + 1);
+    assert_eq!(arena.node(sum), Node::Add(one, x));
 }
