@@ -2,7 +2,9 @@
 //! inverse/forward dynamics round trip and the two-link closed form.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use plantc_dsl::ir::Plant;
 use plantc_runtime::manipulator::Arm;
+use plantc_runtime::manipulator::dynamics::DynamicsError;
 use plantc_runtime::manipulator::fixtures::{
     manipulator_of, spatial_three_joint_arm, two_link_arm,
 };
@@ -308,4 +310,25 @@ fn two_link_arm_matches_its_closed_form() {
         assert!((friction[0] - (0.05 * qd[0] + 0.2 * ramp(qd[0]))).abs() < 1e-14);
         assert!((friction[1] - (0.03 * qd[1] + 0.1 * ramp(qd[1]))).abs() < 1e-14);
     }
+}
+
+#[test]
+fn a_massless_distal_link_without_rotor_inertia_has_no_forward_dynamics() {
+    let mut model = two_link_arm();
+    let Plant::Manipulator(manipulator) = &mut model.plant else {
+        panic!("the two-link arm is a manipulator");
+    };
+    manipulator.links[1].mass = 0.0;
+    manipulator.links[1].inertia = [[0.0; 3]; 3];
+    manipulator.joints[1].motor = None;
+    let arm = Arm::new(manipulator);
+    assert_eq!(arm.mass_matrix(&[0.3, 0.2])[(1, 1)], 0.0);
+    let error = arm
+        .forward_dynamics(&[0.3, 0.2], &[0.0, 0.0], &[1.0, 0.0], &Vector6::zeros())
+        .expect_err("M(q) is singular");
+    assert_eq!(error, DynamicsError::SingularMassMatrix);
+    assert_eq!(
+        error.to_string(),
+        "the joint-space mass matrix is not positive definite"
+    );
 }

@@ -178,11 +178,8 @@ impl Arm {
             let inertia = frame.rotation * link.inertia * frame.rotation.transpose();
             let inertial_force = link.mass * center_acceleration;
             let force = inertial_force + outer_force;
-            let lever_to_outer = if link_idx + 1 < n_joints {
-                outer_position - frame.position
-            } else {
-                Vector3::zeros()
-            };
+            // Beyond the last link `outer_force` is zero, so the lever there does not matter.
+            let lever_to_outer = outer_position - frame.position;
             let moment = inertia * motion.angular_acceleration
                 + omega.cross(&(inertia * omega))
                 + center_offset.cross(&inertial_force)
