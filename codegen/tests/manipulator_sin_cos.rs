@@ -12,8 +12,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::FRAC_PI_4;
 
-/// Largest `|x|` (rad) the double-precision routine is exact to one ulp for (2²⁰ · π/2).
-const ACCURATE_F64: f64 = 1_647_099.3;
+/// Largest `|x|` (rad) the double-precision routine is exact to one ulp for (2¹⁰ · π/2).
+const ACCURATE_F64: f64 = 1608.4;
 /// Largest `|x|` (rad) the single-precision routine is exact to one ulp for (2¹² · π/2).
 const ACCURATE_F32: f32 = 6433.98;
 
@@ -139,19 +139,46 @@ fn double_precision_is_within_one_ulp_over_the_accurate_range() {
 }
 
 #[test]
+fn double_precision_is_within_one_ulp_uniformly_over_the_accurate_range() {
+    // Uniform, so that the large angles (many quadrants, the largest products n·P) weigh as
+    // much as the small ones.
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let angles: Vec<f64> = (0..1_000_000)
+        .map(|_| rng.random_range(-ACCURATE_F64..=ACCURATE_F64))
+        .collect();
+    let (error, at) = worst_f64(&angles);
+    assert!(error <= 1, "{error} ulp at {at}");
+}
+
+#[test]
 fn double_precision_is_within_one_ulp_at_the_reduction_boundaries() {
-    // Next to k·π/4: odd k switch quadrant (the rounding of x·2/π changes), even k are the
-    // zeros of sine or cosine, where the reduced argument cancels to a few bits of x.
-    let multiples = (-4000_i64..=4000).chain((1..=1_048_576_i64 * 2).step_by(997));
+    // Next to every k·π/4 of the accurate range: odd k switch quadrant (the rounding of x·2/π
+    // changes), even k are the zeros of sine or cosine, where the reduced argument cancels to
+    // a few bits of x.
     let mut angles = Vec::new();
-    for k in multiples {
+    for k in -2048_i64..=2048 {
         let centre = k as f64 * FRAC_PI_4;
         if centre.abs() <= ACCURATE_F64 {
-            angles.extend(neighbourhood_f64(centre, 4));
+            angles.extend(neighbourhood_f64(centre, 32));
         }
     }
     let (error, at) = worst_f64(&angles);
     assert!(error <= 1, "{error} ulp at {at}");
+}
+
+#[test]
+fn double_precision_at_the_hardest_reduction_of_its_range() {
+    // The double nearest a multiple of π/2 below 2¹⁰ quarter turns (found with 400-bit
+    // arithmetic over every multiple): 45.553093477052 is 6.19e-19 = 2^-60.5 above 29·π/2,
+    // 2^-13.5 of its own unit in the last place, so the reduction cancels 66 bits, and the
+    // cosine there, −sin(6.19e-19), is exact to one ulp only if the reduction is good to
+    // about 2^-113. The last line checks against the correctly rounded value (computed with
+    // the same 400 bits), independently of the platform's `cos`.
+    let x = 45.553093477052_f64;
+    let ([sine], [cosine]) = sin_cos_f64::sin_cos_each([x]);
+    assert!(ulps_f64(sine, x.sin()) <= 1, "{sine} vs {}", x.sin());
+    assert!(ulps_f64(cosine, x.cos()) <= 1, "{cosine} vs {}", x.cos());
+    assert!(ulps_f64(cosine, -6.189806365883577e-19) <= 1, "{cosine}");
 }
 
 #[test]

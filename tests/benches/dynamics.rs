@@ -7,6 +7,7 @@
 //! ```sh
 //! cargo bench -p plantc-tests --bench dynamics                    # wall clock, ns per state
 //! cargo bench -p plantc-tests --bench dynamics -- --instructions  # callgrind, instructions per state
+//! cargo bench -p plantc-tests --bench dynamics -- ur5 panda       # only the models named so
 //! ```
 //!
 //! Protocol: 1024 seeded random joint states (every component uniform in ±2 rad, rad/s,
@@ -385,6 +386,14 @@ fn main() {
         return;
     }
     let instructions = arguments.iter().any(|a| a == "--instructions");
+    // Any other argument selects the models whose name contains it (all without one).
+    let filters: Vec<&String> = arguments.iter().filter(|a| !a.starts_with("--")).collect();
+    let selected = |case: &&Case| {
+        filters.is_empty()
+            || filters
+                .iter()
+                .any(|filter| case.model.contains(filter.as_str()))
+    };
     let unit = if instructions { "instructions" } else { "ns" };
     println!(
         "Generated dynamics, {unit} per state ({STATES} states; batch = *_batch over {LANES} lanes, \
@@ -401,7 +410,7 @@ fn main() {
         "platform/scalar",
         "scalar/batch"
     );
-    for case in &cases {
+    for case in cases.iter().filter(selected) {
         let measure = |variant: Variant| -> Option<f64> {
             let (_, pass) = case.passes.iter().find(|(v, _)| *v == variant)?;
             if instructions {

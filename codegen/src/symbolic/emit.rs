@@ -68,6 +68,7 @@ pub fn emit_body(
         statements.extend(joint_sin_cos_statement(
             arena,
             &trigonometric,
+            float,
             &mut references,
         ));
     }
@@ -170,9 +171,18 @@ pub fn emit_body(
 
 /// The one `sin_cos_each` call for every sine and cosine of a joint position, in joint order
 /// (none when the body needs none); binds their names in `references`.
+///
+/// In double precision an odd number of angles (three or more) gets one more, `0.0`, whose
+/// results are discarded: LLVM vectorises the routine's loop across pairs of angles only for
+/// an even length (SSE2 holds two doubles), and for an odd one runs it one angle at a time
+/// (measured: the UR5's five tool-Jacobian angles took longer than six). A single angle stays
+/// alone, where a vector of two costs as many instructions as the scalar routine. `f32` is
+/// never padded: a single-precision FPU (the firmware targets) has no vectors, so a padded
+/// angle would cost its full price.
 fn joint_sin_cos_statement(
     arena: &Arena,
     trigonometric: &BTreeMap<ExprId, TrigonometricPair>,
+    float: Float,
     references: &mut [Option<TokenStream>],
 ) -> Option<TokenStream> {
     let mut joints: Vec<(usize, ExprId, TrigonometricPair)> = trigonometric
@@ -197,6 +207,11 @@ fn joint_sin_cos_statement(
         cosines.push(cosine);
         let element = Literal::usize_unsuffixed(joint);
         arguments.push(quote!(q[#element]));
+    }
+    if float == Float::F64 && arguments.len() >= 3 && arguments.len() % 2 == 1 {
+        sines.push(quote!(_));
+        cosines.push(quote!(_));
+        arguments.push(float_literal(0.0, float));
     }
     // A side none of whose elements is needed is not destructured at all.
     let destructure = |name: TokenStream, names: &[TokenStream]| {

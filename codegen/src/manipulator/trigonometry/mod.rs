@@ -8,7 +8,15 @@
 //! Why one call per function: a dynamics function needs the sine and cosine of (nearly) every
 //! joint angle, all known at its start. One branch-free loop over all of them lets LLVM
 //! evaluate two or four angles per vector instruction, where a call per joint runs the same
-//! polynomial once per joint in sequence.
+//! polynomial once per joint in sequence. LLVM vectorises that loop only for an even number
+//! of angles (for an odd one it runs it angle by angle), so the double-precision code pads an
+//! odd call of three or more angles with a `0.0` (`crate::symbolic::emit`).
+//!
+//! Why the accurate range ends at 2¹⁰ quarter turns (1608 rad, 256 turns): a joint angle
+//! beyond it is a wound-up continuous joint, whose input itself is then known only to
+//! `|x|·2⁻⁵³`. Two exact parts of π/2 reach that far; a third (three parts of 33 bits reach
+//! 2²⁰ quarter turns) would cost one product, one subtraction and its error term more per
+//! angle on the critical path of every dynamics function.
 //!
 //! Why no fused multiply-add in the polynomials (or anywhere in generated code): the code is
 //! `no_std`, `unsafe`-free and stable Rust, where `core` has no `f64::mul_add` (it is a `std`
@@ -20,7 +28,7 @@
 //!
 //! ```text
 //! n = round(x · 2/π)                  (adding and subtracting 1.5·2^p, p = 52 or 23)
-//! r = x − n·P1 − n·P2 − n·P3 (− n·P4) − n·P_tail     with π/2 = P1 + P2 + … (short parts)
+//! r = x − n·P1 − n·P2 (− n·P3 − n·P4) − n·P_tail     with π/2 = P1 + P2 + … (short parts)
 //! (head, tail) = r, each subtraction's rounding error carried in the tail (Fast2Sum)
 //! sin r ≈ head + S1 head³ + head⁵ R_s(head²) + tail (1 − head²/2)
 //! cos r ≈ 1 − head²/2 + head⁴ R_c(head²) − head · tail      (compensated, as fdlibm)
@@ -36,7 +44,7 @@
 //!
 //! | precision | accurate range | error there | parts | kernels |
 //! |---|---|---|---|---|
-//! | `f64` | `|x| ≤ 1.6e6` rad | ≤ 1 ulp of `f64::sin_cos` | 3 × 33 bits + tail | fdlibm (musl `__sin`, `__cos`) |
+//! | `f64` | `|x| ≤ 1608` rad | ≤ 1 ulp of `f64::sin_cos` | 2 × 43 bits + tail | fdlibm (musl `__sin`, `__cos`) |
 //! | `f32` | `|x| ≤ 6434` rad | ≤ 1 ulp of the correctly rounded value | 4 × 12 bits + tail | Cephes `sinf`, `cosf` |
 //!
 //! Outside the accurate range the error grows like `|x|` times the input's own relative
