@@ -175,10 +175,10 @@ pub fn emit_body(
 /// In double precision an odd number of angles (three or more) gets one more, `0.0`, whose
 /// results are discarded: LLVM vectorises the routine's loop across pairs of angles only for
 /// an even length (SSE2 holds two doubles), and for an odd one runs it one angle at a time
-/// (measured: the UR5's five tool-Jacobian angles took longer than six). A single angle stays
-/// alone, where a vector of two costs as many instructions as the scalar routine. `f32` is
-/// never padded: a single-precision FPU (the firmware targets) has no vectors, so a padded
-/// angle would cost its full price.
+/// (the disassembly of the UR5's five-angle call is a scalar loop, of its six-angle call
+/// straight-line two-wide code). A single angle stays alone, where a vector of two costs as
+/// many instructions as the scalar routine. `f32` is never padded: a single-precision FPU
+/// (the firmware targets) has no vectors, so a padded angle would cost its full price.
 fn joint_sin_cos_statement(
     arena: &Arena,
     trigonometric: &BTreeMap<ExprId, TrigonometricPair>,

@@ -50,10 +50,11 @@ fn sin_cos_one(x: f64) -> (f64, f64) {
     const C4: f64 = -2.7557314351390663e-07;
     const C5: f64 = 2.087572321298175e-09;
     const C6: f64 = -1.1359647557788195e-11;
-    // Beyond the limit the top bit of `LIMIT_BITS − |x|` is set, and ORing a quiet
-    // not-a-number pattern into x makes it not-a-number (bit operations, no branch).
+    // Beyond the limit the top bit of `LIMIT_BITS − |x|` is set: the results then get a quiet
+    // not-a-number pattern ORed in at the end (bit operations, no branch, and off the
+    // critical path, which starts at x·2/π).
     let beyond = LIMIT_BITS.wrapping_sub(x.to_bits() & 0x7fff_ffff_ffff_ffff) >> 63;
-    let x = f64::from_bits(x.to_bits() | (beyond * 0x7ff8_0000_0000_0000));
+    let not_a_number = beyond * 0x7ff8_0000_0000_0000;
     let shifted = x * ::core::f64::consts::FRAC_2_PI + ROUNDING;
     let n = shifted - ROUNDING;
     // The low bits of `shifted` hold n in two's complement: n mod 4 is the quadrant.
@@ -89,7 +90,7 @@ fn sin_cos_one(x: f64) -> (f64, f64) {
     let sine_sign = (quadrant & 2) << 62;
     let cosine_sign = ((quadrant + 1) & 2) << 62;
     (
-        f64::from_bits(sine ^ swap ^ sine_sign),
-        f64::from_bits(cosine ^ swap ^ cosine_sign),
+        f64::from_bits((sine ^ swap ^ sine_sign) | not_a_number),
+        f64::from_bits((cosine ^ swap ^ cosine_sign) | not_a_number),
     )
 }
