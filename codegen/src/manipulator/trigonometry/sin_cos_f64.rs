@@ -17,7 +17,11 @@
 /// parts' products round and the error grows like `|x|·2⁻⁵²` (the spacing of the input
 /// itself); beyond 2⁵⁰ rad, and for infinities and not-a-number, both results are
 /// not-a-number. No panic, no table.
-#[inline]
+///
+/// Always inlined: called out of line, the caller stores the angles one by one into an array
+/// the routine reads two at a time, and a 16-byte load of two 8-byte stores (the padded pair)
+/// cannot be forwarded from the store buffer, a stall on every call.
+#[inline(always)]
 pub fn sin_cos_each<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let mut sines = [0.0_f64; N];
     let mut cosines = [0.0_f64; N];
