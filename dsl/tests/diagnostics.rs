@@ -611,3 +611,70 @@ fn errors_beyond_the_limit_are_counted_not_kept() {
         summary.message
     );
 }
+
+/// Which of the two aliasing warnings a chain gets, the period its message names and the count
+/// of modes above Nyquist in its note, against the modes the model's facts give: 15 ms puts the
+/// fastest mode between the Nyquist frequency and the sampling frequency, 60 ms puts the sample
+/// time beyond its period and a second mode above Nyquist.
+#[test]
+fn aliased_mode_warnings_name_the_period_and_count_the_modes_above_nyquist() {
+    for (sample_ms, code, modes_above) in [
+        (15.0, codes::MODE_ABOVE_NYQUIST, 1),
+        (60.0, codes::SAMPLE_TIME_ABOVE_MODE_PERIOD, 2),
+    ] {
+        let source = chain_with("").replace("1 ms;", &format!("{sample_ms} ms;"));
+        let ir::Plant::Chain(chain) = model(&source).plant else {
+            panic!("a chain")
+        };
+        let frequencies = plantc_dsl::facts::chain_modes(&chain)
+            .expect("the modes")
+            .frequencies_rad_s;
+        let sample_time = sample_ms * 1e-3;
+        let nyquist = std::f64::consts::PI / sample_time;
+        let fastest = frequencies.iter().copied().fold(0.0, f64::max);
+        let above = frequencies.iter().filter(|omega| **omega > nyquist).count();
+        assert_eq!(
+            above, modes_above,
+            "{frequencies:?} against {nyquist} rad/s"
+        );
+        let compiled = compile(&source);
+        let warnings: Vec<_> = compiled
+            .diagnostics
+            .iter()
+            .filter(|d| {
+                d.code == codes::MODE_ABOVE_NYQUIST
+                    || d.code == codes::SAMPLE_TIME_ABOVE_MODE_PERIOD
+            })
+            .collect();
+        assert_eq!(warnings.len(), 1, "{:?}", compiled.diagnostics);
+        let warning = warnings[0];
+        assert_eq!(warning.code, code, "{}", warning.message);
+        let period = std::f64::consts::TAU / fastest;
+        assert_eq!(
+            code == codes::SAMPLE_TIME_ABOVE_MODE_PERIOD,
+            sample_time > period
+        );
+        if code == codes::SAMPLE_TIME_ABOVE_MODE_PERIOD {
+            let stated = warning
+                .message
+                .split("the period ")
+                .nth(1)
+                .and_then(|rest| rest.split(' ').next())
+                .and_then(|seconds| seconds.parse::<f64>().ok())
+                .expect("the message states the period in seconds");
+            // The message rounds to five significant digits.
+            assert!(
+                (stated - period).abs() <= 1e-4 * period,
+                "{} against {period} s",
+                warning.message
+            );
+        }
+        let verb = if modes_above == 1 { "is" } else { "are" };
+        let expected = format!("{modes_above} of the chain's modes {verb} above");
+        assert!(
+            warning.notes.iter().any(|note| note.starts_with(&expected)),
+            "{:?}",
+            warning.notes
+        );
+    }
+}
