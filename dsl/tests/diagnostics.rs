@@ -669,6 +669,20 @@ fn aliased_mode_warnings_name_the_period_and_count_the_modes_above_nyquist() {
                 warning.message
             );
         }
+        // Both messages name the fastest mode in hertz, "(… Hz)".
+        let hertz = warning
+            .message
+            .split('(')
+            .nth(1)
+            .and_then(|rest| rest.split(" Hz)").next())
+            .and_then(|value| value.parse::<f64>().ok())
+            .expect("the message states the fastest mode in Hz");
+        let expected_hertz = fastest / std::f64::consts::TAU;
+        assert!(
+            (hertz - expected_hertz).abs() <= 1e-4 * expected_hertz,
+            "{} against {expected_hertz} Hz",
+            warning.message
+        );
         let verb = if modes_above == 1 { "is" } else { "are" };
         let expected = format!("{modes_above} of the chain's modes {verb} above");
         assert!(
