@@ -21,13 +21,12 @@
 //! Invariant: non-finite samples are skipped, never drawn and never a panic.
 
 use nalgebra::Complex;
-use plotters::backend::RGBPixel;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::plot::{
-    Area, Curve, DrawResult, FIGURE_SIZE, PALETTE, PlotError, REFERENCE_ORANGE, Stroke, encode_png,
-    extremes, legend, padded, register_font, tick_formatter,
+    Area, Curve, DrawResult, PALETTE, PlotError, REFERENCE_ORANGE, Stroke, blank_figure,
+    drawing_error, encode_png, extremes, legend, padded, tick_formatter,
 };
 
 /// The magnitude panel spans at most this many dB below the largest magnitude drawn.
@@ -252,12 +251,8 @@ fn axes(figure: &BodeFigure) -> Axes {
 }
 
 fn draw(figure: &BodeFigure, pixels: &mut [u8]) -> Result<(), PlotError> {
-    register_font()?;
-    let error = |e: &dyn std::fmt::Display| PlotError(format!("drawing {}: {e}", figure.file_name));
-    let root = BitMapBackend::<RGBPixel>::with_buffer_and_format(pixels, FIGURE_SIZE)
-        .map_err(|e| error(&e))?
-        .into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let error = |e: &dyn std::fmt::Display| drawing_error(&figure.file_name, e);
+    let root = blank_figure(pixels, &figure.file_name)?;
     let below_title = root
         .margin(8, 8, 16, 16)
         .titled(&figure.title, ("sans-serif", 24).into_font())
@@ -404,6 +399,7 @@ fn visible_runs(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plot::FIGURE_SIZE;
 
     #[test]
     fn the_phase_is_unwrapped_from_the_first_turn_below_zero() {

@@ -63,7 +63,7 @@ impl std::fmt::Display for PlotError {
 
 impl std::error::Error for PlotError {}
 
-pub(crate) fn register_font() -> Result<(), PlotError> {
+fn register_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<Result<(), PlotError>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -309,16 +309,12 @@ fn curves(
 
 /// Draws `spec` from `trace` into `pixels`, RGB rows of [`FIGURE_SIZE`].
 fn draw(trace: &Trace, spec: &PlotSpec, pixels: &mut [u8]) -> Result<(), PlotError> {
-    register_font()?;
     let time = column(trace, "time")?;
     let (chart_curves, error_curves) = curves(trace, spec, &time)?;
     let finite = |v: &f64| v.is_finite();
     let x_end = time.last().copied().filter(finite).unwrap_or(1.0).max(1e-9);
-    let error = |e: &dyn std::fmt::Display| PlotError(format!("drawing {}: {e}", spec.file_name));
-    let root = BitMapBackend::<RGBPixel>::with_buffer_and_format(pixels, FIGURE_SIZE)
-        .map_err(|e| error(&e))?
-        .into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let error = |e: &dyn std::fmt::Display| drawing_error(&spec.file_name, e);
+    let root = blank_figure(pixels, &spec.file_name)?;
     let below_title = root
         .margin(8, 8, 16, 16)
         .titled(&spec.title, ("sans-serif", 24).into_font())
@@ -368,6 +364,26 @@ fn error_unit(trace: &Trace, spec: &PlotSpec) -> String {
             _ => None,
         })
         .unwrap_or_default()
+}
+
+/// A drawing failure of the figure `file_name`.
+pub(crate) fn drawing_error(file_name: &str, error: &dyn std::fmt::Display) -> PlotError {
+    PlotError(format!("drawing {file_name}: {error}"))
+}
+
+/// The font registered and a white figure of [`FIGURE_SIZE`] over `pixels` (RGB rows);
+/// `file_name` names the figure in errors.
+pub(crate) fn blank_figure<'b>(
+    pixels: &'b mut [u8],
+    file_name: &str,
+) -> Result<Area<'b>, PlotError> {
+    register_font()?;
+    let error = |e: &dyn std::fmt::Display| drawing_error(file_name, e);
+    let root = BitMapBackend::<RGBPixel>::with_buffer_and_format(pixels, FIGURE_SIZE)
+        .map_err(|e| error(&e))?
+        .into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(&e))?;
+    Ok(root)
 }
 
 pub(crate) type Area<'b> = DrawingArea<BitMapBackend<'b, RGBPixel>, plotters::coord::Shift>;
@@ -560,15 +576,11 @@ pub fn render_xy_png(figure: &XyFigure) -> Result<Vec<u8>, PlotError> {
 
 /// Draws `figure` into `pixels`, RGB rows of [`FIGURE_SIZE`].
 fn draw_xy(figure: &XyFigure, pixels: &mut [u8]) -> Result<(), PlotError> {
-    register_font()?;
     let points = || figure.series.iter().flat_map(|series| series.points.iter());
     let (x_low, x_high) = padded(extremes(points().map(|point| point.0)));
     let (y_low, y_high) = padded(extremes(points().map(|point| point.1)));
-    let error = |e: &dyn std::fmt::Display| PlotError(format!("drawing {}: {e}", figure.file_name));
-    let root = BitMapBackend::<RGBPixel>::with_buffer_and_format(pixels, FIGURE_SIZE)
-        .map_err(|e| error(&e))?
-        .into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let error = |e: &dyn std::fmt::Display| drawing_error(&figure.file_name, e);
+    let root = blank_figure(pixels, &figure.file_name)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(&figure.title, ("sans-serif", 24).into_font())
         .margin(16)
