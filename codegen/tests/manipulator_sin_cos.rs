@@ -17,23 +17,43 @@ const ACCURATE_F64: f64 = 1608.4;
 /// Largest `|x|` (rad) the single-precision routine is exact to one ulp for (2¹² · π/2).
 const ACCURATE_F32: f32 = 6433.98;
 
-/// Distance in representable doubles (`+0` and `−0` count as one value).
-fn ulps_f64(a: f64, b: f64) -> u64 {
-    let ordered = |x: f64| {
-        let bits = x.to_bits() as i64;
-        if bits < 0 { i64::MIN - bits } else { bits }
+/// The precision-generic helpers, written once for `f64` and `f32`: `$ulps(a, b)`, the
+/// distance in representable values (`+0` and `−0` count as one value), and
+/// `$neighbourhood(x, count)`, `x` and its `count` neighbours on either side.
+macro_rules! float_helpers {
+    ($float:ty, $signed:ty, $unsigned:ty, $ulps:ident, $neighbourhood:ident) => {
+        fn $ulps(a: $float, b: $float) -> $unsigned {
+            let ordered = |x: $float| {
+                let bits = x.to_bits() as $signed;
+                if bits < 0 {
+                    <$signed>::MIN - bits
+                } else {
+                    bits
+                }
+            };
+            ordered(a).abs_diff(ordered(b))
+        }
+
+        fn $neighbourhood(x: $float, count: usize) -> impl Iterator<Item = $float> {
+            // The next value above a finite one (`next_up` needs Rust 1.86, above the MSRV).
+            let next_up = |value: $float| match value {
+                0.0 => <$float>::from_bits(1),
+                value if value > 0.0 => <$float>::from_bits(value.to_bits() + 1),
+                value => <$float>::from_bits(value.to_bits() - 1),
+            };
+            let mut below = x;
+            let mut above = x;
+            std::iter::once(x).chain((0..count).flat_map(move |_| {
+                below = -next_up(-below);
+                above = next_up(above);
+                [below, above]
+            }))
+        }
     };
-    ordered(a).abs_diff(ordered(b))
 }
 
-/// Distance in representable floats (`+0` and `−0` count as one value).
-fn ulps_f32(a: f32, b: f32) -> u32 {
-    let ordered = |x: f32| {
-        let bits = x.to_bits() as i32;
-        if bits < 0 { i32::MIN - bits } else { bits }
-    };
-    ordered(a).abs_diff(ordered(b))
-}
+float_helpers!(f64, i64, u64, ulps_f64, neighbourhood_f64);
+float_helpers!(f32, i32, u32, ulps_f32, neighbourhood_f32);
 
 /// The worst distance over `angles` from `f64::sin_cos`, with the angle where it occurs.
 fn worst_f64(angles: &[f64]) -> (u64, f64) {
@@ -75,39 +95,6 @@ fn worst_f32(angles: &[f32]) -> (u32, f32) {
         }
     }
     worst
-}
-
-/// `x` and its `count` neighbours on either side.
-fn neighbourhood_f64(x: f64, count: usize) -> impl Iterator<Item = f64> {
-    // The next float above a finite value (`f64::next_up` needs Rust 1.86, above the MSRV).
-    let next_up = |value: f64| match value {
-        0.0 => f64::from_bits(1),
-        value if value > 0.0 => f64::from_bits(value.to_bits() + 1),
-        value => f64::from_bits(value.to_bits() - 1),
-    };
-    let mut below = x;
-    let mut above = x;
-    std::iter::once(x).chain((0..count).flat_map(move |_| {
-        below = -next_up(-below);
-        above = next_up(above);
-        [below, above]
-    }))
-}
-
-fn neighbourhood_f32(x: f32, count: usize) -> impl Iterator<Item = f32> {
-    // The next float above a finite value (`f32::next_up` needs Rust 1.86, above the MSRV).
-    let next_up = |value: f32| match value {
-        0.0 => f32::from_bits(1),
-        value if value > 0.0 => f32::from_bits(value.to_bits() + 1),
-        value => f32::from_bits(value.to_bits() - 1),
-    };
-    let mut below = x;
-    let mut above = x;
-    std::iter::once(x).chain((0..count).flat_map(move |_| {
-        below = -next_up(-below);
-        above = next_up(above);
-        [below, above]
-    }))
 }
 
 #[test]
