@@ -64,6 +64,19 @@ fn arm(model: &Model) -> &Manipulator {
     }
 }
 
+/// The arm of `file`: each motor's current limit as the generated code of a precision holds
+/// it (`round`), the control period and 21 valid samples.
+fn arm_setup(file: &str, round: fn(f64) -> f64) -> (Vec<f64>, f64, Vec<Sample>) {
+    let model = model(file);
+    let limits: Vec<f64> = arm(&model)
+        .joints
+        .iter()
+        .map(|joint| round(joint.motor_or_placeholder().current_limit))
+        .collect();
+    let samples = valid_samples(limits.len(), &limits, model.sample_time, 21);
+    (limits, model.sample_time, samples)
+}
+
 /// The documented bounds of one sample: position, velocity, and the measured current of a
 /// motor with current limit `limit` (infinite without one).
 fn bounds(sample_time: f64, limit: f64) -> [f64; 3] {
@@ -388,15 +401,7 @@ macro_rules! arm_controller_faults {
 
             /// Each motor's current limit, the control period and the valid samples.
             fn setup() -> (Vec<f64>, f64, Vec<Sample>) {
-                let model = model($file);
-                let limits: Vec<f64> = arm(&model)
-                    .joints
-                    .iter()
-                    // The limit as the generated code of this precision holds it.
-                    .map(|joint| f64::from(joint.motor_or_placeholder().current_limit as F))
-                    .collect();
-                let samples = valid_samples(limits.len(), &limits, model.sample_time, 21);
-                (limits, model.sample_time, samples)
+                arm_setup($file, |limit| f64::from(limit as F))
             }
 
             /// Every (slot, joint, faulty value) of the arm.
@@ -750,15 +755,9 @@ macro_rules! arm_observer_faults {
             B: PartialEq + Copy + std::fmt::Debug,
             E: PartialEq + Copy + std::fmt::Debug,
         {
-            let model = model($file);
-            let limits: Vec<f64> = arm(&model)
-                .joints
-                .iter()
-                .map(|joint| f64::from(joint.motor_or_placeholder().current_limit as F))
-                .collect();
-            let samples = valid_samples(limits.len(), &limits, model.sample_time, 21);
+            let (limits, sample_time, samples) = arm_setup($file, |limit| f64::from(limit as F));
             for (joint, &limit) in limits.iter().enumerate() {
-                let bounds = bounds(model.sample_time, limit);
+                let bounds = bounds(sample_time, limit);
                 let slot_bounds: Vec<(usize, f64)> = slots.iter().map(|&slot| (slot, bounds[slot])).collect();
                 for (slot, value) in observer_faults(&slot_bounds, f64::from(F::MAX)) {
                     for pattern in FAULT_PATTERNS {
