@@ -14,7 +14,9 @@ use plantc_runtime::integrate::{AdaptiveOptions, DormandPrince, OdeSystem};
 const INTEGRATOR: IntegratorChoice = IntegratorChoice::Rk4 { substeps: 20 };
 
 /// The three-inertia chain with the rotor decoupled (a coupling of 1e-9 N·m/rad) and no
-/// friction: the rotor alone, so the only disturbance is the load torque.
+/// friction: the rotor alone, so the only disturbance is the load torque. The disturbance
+/// observer's nominal inertia is that rotor's (the shipped model's is the whole chain, which
+/// the decoupled rotor no longer drives), at the paper's 100 rad/s.
 fn free_rotor() -> (ir::Model, ir::Chain) {
     let model = three_inertia();
     let mut chain = chain_of(&model).expect("chain").clone();
@@ -23,6 +25,9 @@ fn free_rotor() -> (ir::Model, ir::Chain) {
         damping: 0.0,
     };
     chain.actuator.friction = ir::Friction::NONE;
+    let dob = chain.observers.disturbance.as_mut().expect("dob");
+    dob.nominal_inertia = chain.actuator.inertia;
+    dob.bandwidth = 100.0;
     (model, chain)
 }
 

@@ -17,7 +17,8 @@ fn reduced_duration(name: &str) -> f64 {
     match name {
         "rigid-motion" => 2.0,
         "ring-modes" => 1.2,
-        // Long enough for the slowest PID step (three-inertia, about 4.4 s) to settle.
+        // Long enough for the free run's and the excitation's identification records, and for
+        // the PID steps (settling in about 2 s) to come to rest.
         _ => 6.0,
     }
 }
@@ -33,7 +34,7 @@ fn run(model: &ir::Model, name: &str, realistic: bool, seed: u64) -> Outcome {
 }
 
 /// Relative band around each measured figure. The table rounds to 4 digits (5e-4); 1 % also
-/// admits a one-sample (1 ms) change of a 4.3 s settling time, and keeps the three-inertia
+/// admits a one-sample (1 ms) change of a 2 s settling time, and keeps the three-inertia
 /// ring-modes RTOB error (93.8 % of the true torque's RMS) below outputting zero. Changes of the
 /// observer designs since the table was first written moved figures by 1.4–48 %.
 const TOLERANCE: f64 = 0.01;
@@ -43,7 +44,11 @@ const TOLERANCE: f64 = 0.01;
 const MEASURED: &[(&str, &str, &str, f64)] = &[
     ("three-inertia", "rigid-motion", "tau_reac_error_rms_nm", 3.661e-4),
     ("three-inertia", "rigid-motion", "tau_reac_true_rms_nm", 3.219e-3),
-    ("three-inertia", "rigid-motion", "disturbance_error_rms_nm", 3.660e-4),
+    // The disturbance observer, at 3 rad/s with the whole chain as nominal inertia, sees the
+    // flexible part of `d = k_to i − J_mo θ̈_m` (the light rotor's acceleration at the modes,
+    // times 80 rotor inertias) only through its low-pass: 6.13e-3 N·m (3.66e-4 N·m at
+    // 100 rad/s with the rotor as nominal inertia, which left the PID no margin).
+    ("three-inertia", "rigid-motion", "disturbance_error_rms_nm", 6.131e-3),
     ("three-inertia", "rigid-motion", "theta_m1_recursive_error_rms_rad", 2.511e-4),
     ("three-inertia", "rigid-motion", "theta_m3_model_error_rms_rad", 9.053e-4),
     ("three-inertia", "rigid-motion", "theta_rigid_error_rms_rad", 2.152e-2),
@@ -52,18 +57,21 @@ const MEASURED: &[(&str, &str, &str, f64)] = &[
     ("three-inertia", "ring-modes", "theta_m1_recursive_error_rms_rad", 8.047e-2),
     ("three-inertia", "ring-modes", "theta_m1_model_error_rms_rad", 5.818e-3),
     ("three-inertia", "ring-modes", "theta_m3_model_error_rms_rad", 4.881e-3),
-    // Sensorless PID of each mass settles without overshoot (asserted separately below) in
-    // about 4.3 s: the loop stays well below the almost undamped anchored modes.
-    ("three-inertia", "pid-m1", "settling_time_2pct_s", 4.387e0),
-    ("three-inertia", "pid-m1", "current_peak_a", 3.676e-1),
-    ("three-inertia", "pid-m1", "steady_state_error_rad", 5.991e-3),
-    ("three-inertia", "pid-m1", "theta_m1_model_error_rms_rad", 2.085e-4),
-    ("three-inertia", "pid-m2", "settling_time_2pct_s", 4.317e0),
-    ("three-inertia", "pid-m2", "current_peak_a", 3.808e-1),
-    ("three-inertia", "pid-m2", "theta_m2_model_error_rms_rad", 2.205e-4),
-    ("three-inertia", "pid-m3", "settling_time_2pct_s", 4.278e0),
-    ("three-inertia", "pid-m3", "current_peak_a", 3.9257e-1),
-    ("three-inertia", "pid-m3", "theta_m3_model_error_rms_rad", 2.312e-4),
+    // Sensorless PID of each mass settles in about 2.02 s with 1.9 % overshoot (bounds asserted
+    // separately below): the loop stays well below the almost undamped anchored modes. The
+    // Coulomb friction leaves the mass 2.5 mrad past the target at the end of the run (6.0 mrad
+    // short of it before the retune).
+    ("three-inertia", "pid-m1", "settling_time_2pct_s", 2.017e0),
+    ("three-inertia", "pid-m1", "overshoot_percent", 1.899e0),
+    ("three-inertia", "pid-m1", "current_peak_a", 1.5288e-1),
+    ("three-inertia", "pid-m1", "steady_state_error_rad", -2.5168e-3),
+    ("three-inertia", "pid-m1", "theta_m1_model_error_rms_rad", 1.6428e-4),
+    ("three-inertia", "pid-m2", "settling_time_2pct_s", 2.019e0),
+    ("three-inertia", "pid-m2", "current_peak_a", 1.5398e-1),
+    ("three-inertia", "pid-m2", "theta_m2_model_error_rms_rad", 1.6487e-4),
+    ("three-inertia", "pid-m3", "settling_time_2pct_s", 2.021e0),
+    ("three-inertia", "pid-m3", "current_peak_a", 1.5399e-1),
+    ("three-inertia", "pid-m3", "theta_m3_model_error_rms_rad", 1.6559e-4),
     ("two-inertia", "rigid-motion", "tau_reac_error_rms_nm", 5.286e-5),
     ("two-inertia", "rigid-motion", "tau_reac_true_rms_nm", 1.782e-3),
     ("two-inertia", "rigid-motion", "theta_load_model_error_rms_rad", 3.349e-4),
@@ -132,10 +140,20 @@ fn every_chain_scenario_stays_within_its_regression_bounds() {
                     );
                 }
             }
+            // The closed-loop analysis predicts 1.959 s and 0.8 % for the linear loop; without
+            // the Coulomb friction these runs give 1.958 s and 0.77 %. The friction, which the
+            // 3 rad/s disturbance observer compensates slowly, adds the rest; these bounds hold
+            // the step near the prediction whatever the regression table says.
             if model.name == "three-inertia" && name.starts_with("pid-") {
-                let overshoot = outcome.summary.get("overshoot_percent").copied();
-                if !overshoot.is_some_and(|percent| percent < 2.0) {
-                    failures.push(format!("three-inertia {name}: overshoot {overshoot:?} %"));
+                let figure = |key: &str| outcome.summary.get(key).copied();
+                let (settling, overshoot) =
+                    (figure("settling_time_2pct_s"), figure("overshoot_percent"));
+                if !settling.is_some_and(|seconds| seconds < 2.1)
+                    || !overshoot.is_some_and(|percent| percent < 2.5)
+                {
+                    failures.push(format!(
+                        "three-inertia {name}: settling {settling:?} s, overshoot {overshoot:?} %"
+                    ));
                 }
             }
             for (model_name, scenario_name, figure, measured) in MEASURED {

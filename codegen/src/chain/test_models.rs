@@ -33,11 +33,20 @@ pub fn three_inertia_chain() -> Chain {
         stiffness: 1.62e3 * lever_squared,
         damping: 0.084 * lever_squared,
     };
+    let masses: Vec<Mass> = [("m1", 5152.99), ("m2", 5152.99), ("m3", 6192.707)]
+        .into_iter()
+        .map(|(name, grams)| Mass {
+            name: name.into(),
+            inertia: grams * GRAM_SQUARE_CENTIMETRE,
+        })
+        .collect();
+    // The disturbance observer's nominal inertia is the whole chain, J_m + J_1 + J_2 + J_3.
+    let chain_inertia = actuator.inertia + masses.iter().map(|mass| mass.inertia).sum::<f64>();
     Chain {
         observers: ChainObservers {
             disturbance: Some(DisturbanceObserver {
-                bandwidth: 100.0,
-                nominal_inertia: actuator.inertia,
+                bandwidth: 3.0,
+                nominal_inertia: chain_inertia,
                 nominal_torque_constant: actuator.torque_constant,
             }),
             reaction_torque: Some(ReactionTorqueObserver {
@@ -57,29 +66,16 @@ pub fn three_inertia_chain() -> Chain {
             }),
         },
         actuator,
-        masses: vec![
-            Mass {
-                name: "m1".into(),
-                inertia: 5152.99 * GRAM_SQUARE_CENTIMETRE,
-            },
-            Mass {
-                name: "m2".into(),
-                inertia: 5152.99 * GRAM_SQUARE_CENTIMETRE,
-            },
-            Mass {
-                name: "m3".into(),
-                inertia: 6192.707 * GRAM_SQUARE_CENTIMETRE,
-            },
-        ],
+        masses,
         couplings: vec![coupling.clone(), coupling.clone(), coupling],
         output: MassId(2),
         pid: Some(Pid {
             target: MassId(2),
             estimator: PositionEstimator::Model,
-            kp: 0.05,
+            kp: 0.15,
             ki: 0.0,
-            kd: 0.05,
-            derivative_bandwidth: 200.0,
+            kd: 0.12,
+            derivative_bandwidth: 20.0,
         }),
     }
 }

@@ -27,6 +27,9 @@ pub fn three_inertia() -> ir::Model {
         table: None,
     };
     let coupling = ir::Coupling { stiffness, damping };
+    let mass_inertias = [5152.99, 5152.99, 6192.707].map(|grams| grams * GRAM_SQUARE_CENTIMETRE);
+    // The disturbance observer's nominal inertia is the whole chain, J_m + J_1 + J_2 + J_3.
+    let chain_inertia = rotor_inertia + mass_inertias.iter().sum::<f64>();
     let chain = ir::Chain {
         actuator: ir::Actuator {
             name: "motor".into(),
@@ -38,26 +41,20 @@ pub fn three_inertia() -> ir::Model {
             encoder_counts: ir::DEFAULT_CHAIN_ENCODER_COUNTS,
             current_noise_rms: ir::DEFAULT_CURRENT_NOISE_RMS,
         },
-        masses: vec![
-            ir::Mass {
-                name: "m1".into(),
-                inertia: 5152.99 * GRAM_SQUARE_CENTIMETRE,
-            },
-            ir::Mass {
-                name: "m2".into(),
-                inertia: 5152.99 * GRAM_SQUARE_CENTIMETRE,
-            },
-            ir::Mass {
-                name: "m3".into(),
-                inertia: 6192.707 * GRAM_SQUARE_CENTIMETRE,
-            },
-        ],
+        masses: ["m1", "m2", "m3"]
+            .into_iter()
+            .zip(mass_inertias)
+            .map(|(name, inertia)| ir::Mass {
+                name: name.into(),
+                inertia,
+            })
+            .collect(),
         couplings: vec![coupling.clone(), coupling.clone(), coupling],
         output: ir::MassId(2),
         observers: ir::ChainObservers {
             disturbance: Some(ir::DisturbanceObserver {
-                bandwidth: 100.0,
-                nominal_inertia: rotor_inertia,
+                bandwidth: 3.0,
+                nominal_inertia: chain_inertia,
                 nominal_torque_constant: torque_constant,
             }),
             reaction_torque: Some(ir::ReactionTorqueObserver {
@@ -79,10 +76,10 @@ pub fn three_inertia() -> ir::Model {
         pid: Some(ir::Pid {
             target: ir::MassId(2),
             estimator: ir::PositionEstimator::Model,
-            kp: 0.05,
+            kp: 0.15,
             ki: 0.0,
-            kd: 0.05,
-            derivative_bandwidth: 200.0,
+            kd: 0.12,
+            derivative_bandwidth: 20.0,
         }),
     };
     ir::Model {

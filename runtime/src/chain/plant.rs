@@ -138,6 +138,24 @@ impl ChainPlant {
             + damping * (state[nodes + coupling] - state[nodes + coupling + 1])
     }
 
+    /// The rotor's total disturbance `d = k_to i − J_mo θ̈_m` (docs/THEORY.md §3.1) for the
+    /// nominal inertia `J_mo` and torque constant `k_to`, with `θ̈_m` the rotor's acceleration
+    /// at `state` and `time` while `current` flows, N·m. With the plant's own values it is
+    /// `τ_reac + f(ω_m) − τ_ext,0`.
+    pub fn disturbance(
+        &self,
+        state: &DVector<f64>,
+        time: f64,
+        current: f64,
+        (nominal_inertia, nominal_torque_constant): (f64, f64),
+    ) -> f64 {
+        let load = self.coupling_torque(state, 0)
+            + friction_torque(&self.friction, state[self.node_count()])
+            - self.external_torque(0, time);
+        let acceleration = (self.torque_constant * current - load) / self.inertias[0];
+        nominal_torque_constant * current - nominal_inertia * acceleration
+    }
+
     /// Mechanical energy `½ θ̇ᵀ M θ̇ + ½ θᵀ K θ`, J.
     pub fn energy(&self, state: &DVector<f64>) -> f64 {
         let nodes = self.node_count();
@@ -400,6 +418,25 @@ mod tests {
         assert!((derivative[4] - (tau_1 - tau_2) / 1.0).abs() < 1e-14);
         assert!((derivative[5] - tau_2 / 3.0).abs() < 1e-14);
         assert_eq!(&derivative.as_slice()[..3], &[1.0, -0.5, 0.25]);
+    }
+
+    #[test]
+    fn the_disturbance_is_the_nominal_current_torque_minus_the_nominal_inertia_torque() {
+        let plant = ChainPlant::new(&two_mass_chain());
+        let state = DVector::from_vec(vec![0.3, 0.1, -0.2, 1.0, -0.5, 0.25]);
+        let current = 1.5;
+        let mut derivative = DVector::zeros(6);
+        plant
+            .dynamics(current)
+            .derivative(0.0, &state, &mut derivative);
+        let tau_1 = plant.coupling_torque(&state, 0);
+        // The plant's own values (J_m = 2, k_t = 0.5): d is the rotor's load alone.
+        assert!((plant.disturbance(&state, 0.0, current, (2.0, 0.5)) - tau_1).abs() < 1e-14);
+        // Other nominal values: d = k_to i − J_mo θ̈_m, with the acceleration the ODE integrates.
+        let (inertia, torque_constant) = (6.0, 0.45);
+        let expected = torque_constant * current - inertia * derivative[3];
+        let actual = plant.disturbance(&state, 0.0, current, (inertia, torque_constant));
+        assert!((actual - expected).abs() < 1e-14, "{actual} vs {expected}");
     }
 
     #[test]

@@ -16,8 +16,10 @@
 //! Trace columns (all in SI units; `<mass>` is each mass's name): `time`, `reference`,
 //! `current_command`, `current_true` (flowing), `current` (measured), `theta_motor_true`,
 //! `omega_motor_true`, `motor_position` and `motor_velocity` (measured), `theta_<mass>_true`,
-//! `tau_reac_true` (coupling 1), `disturbance_true` (`τ_reac + f(ω_m) − τ_ext,rotor`, the `d`
-//! of docs/THEORY.md §3.1 when the nominal values are exact), `theta_rigid_true` (inertia-weighted
+//! `tau_reac_true` (coupling 1), `disturbance_true` (the `d = k_to i − J_mo θ̈_m` of
+//! docs/THEORY.md §3.1 for the disturbance observer's nominal values, or the actuator's without
+//! one, with the current that flowed during the previous period and the rotor's acceleration
+//! under it; `τ_reac + f(ω_m) − τ_ext,rotor` when the nominal values are exact), `theta_rigid_true` (inertia-weighted
 //! centre of the masses), then the estimates that the model's observers provide:
 //! `disturbance_estimate`, `tau_reac_estimate`, `theta_rigid_estimate`,
 //! `theta_<mass>_recursive`, `theta_<mass>_model`.
@@ -42,7 +44,6 @@ use super::plant::ChainPlant;
 use super::simulation::{ChainSimulation, IntegratorChoice};
 use super::watch::Watch;
 use crate::divergence::Divergence;
-use crate::friction::friction_torque;
 use crate::integrate::IntegrationError;
 use crate::sensors::{AxisSensors, SensorModel};
 use crate::trace::Trace;
@@ -124,6 +125,7 @@ pub fn run_chain(
         }
         None => None,
     };
+    let nominal = nominal_actuator(chain);
     let specs = column_specs(chain);
     let watch = Watch::new(model, chain, &plant, &specs, periods);
     let mut trace = Trace::new(specs.iter().map(|spec| (spec.name.as_str(), spec.unit)));
@@ -158,8 +160,7 @@ pub fn run_chain(
         let plant = &simulation.plant;
         let flowing = plant.saturate(command);
         let reaction_torque = plant.coupling_torque(state, 0);
-        let disturbance = reaction_torque + friction_torque(&plant.friction, state[nodes])
-            - plant.external_torque(0, time);
+        let disturbance = plant.disturbance(state, time, previous_current, nominal);
         let mut row = vec![
             time,
             reference,
@@ -205,6 +206,15 @@ pub fn run_chain(
         progress(1.0);
     }
     Ok(trace)
+}
+
+/// The nominal rotor inertia and torque constant `(J_mo, k_to)` that define the trace's
+/// `disturbance_true`: the disturbance observer's, else the actuator's.
+pub(super) fn nominal_actuator(chain: &ir::Chain) -> (f64, f64) {
+    chain.observers.disturbance.as_ref().map_or(
+        (chain.actuator.inertia, chain.actuator.torque_constant),
+        |observer| (observer.nominal_inertia, observer.nominal_torque_constant),
+    )
 }
 
 /// The trace columns of a run of `chain`, in row order.

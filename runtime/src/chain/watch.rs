@@ -7,7 +7,7 @@ use nalgebra::DVector;
 use plantc_dsl::ir::{self, Model};
 
 use super::plant::{ChainPlant, MotionBounds};
-use super::run::{ColumnSpec, RunError, What};
+use super::run::{ColumnSpec, RunError, What, nominal_actuator};
 use super::simulation::substeps_needed;
 use crate::divergence::{CEILING, Divergence, short};
 
@@ -59,6 +59,17 @@ impl Watch {
         let compliance: f64 = chain.couplings.iter().map(|c| 1.0 / c.stiffness).sum();
         let angle_scale = bounds.motor_torque * compliance;
         let torque_scale = bounds.motor_torque;
+        // d = (k_to − J_mo k_t/J_m) i + (J_mo/J_m)(τ_reac + f − τ_ext) (`ChainPlant::disturbance`).
+        let (nominal_inertia, nominal_torque_constant) = nominal_actuator(chain);
+        let inertia_ratio = (nominal_inertia / plant.inertias[0]).abs();
+        let current_gain = (nominal_torque_constant - inertia_ratio * plant.torque_constant).abs();
+        // Exact nominal values cancel the current (and an unlimited current with it).
+        let current_part = if current_gain > 0.0 {
+            current_gain * plant.current_limit
+        } else {
+            0.0
+        };
+        let disturbance = current_part + inertia_ratio * bounds.disturbance;
         let limits = specs
             .iter()
             .map(|spec| match spec.what {
@@ -69,9 +80,9 @@ impl Watch {
                 What::ReactionTorque => {
                     PLANT_MARGIN * bounds.coupling_torque.first().copied().unwrap_or(0.0)
                 }
-                What::Disturbance => PLANT_MARGIN * bounds.disturbance,
+                What::Disturbance => PLANT_MARGIN * disturbance,
                 What::RigidAngle => PLANT_MARGIN * mass_angle,
-                What::DisturbanceEstimate => ESTIMATE_MARGIN * (bounds.disturbance + torque_scale),
+                What::DisturbanceEstimate => ESTIMATE_MARGIN * (disturbance + torque_scale),
                 What::ReactionTorqueEstimate => {
                     ESTIMATE_MARGIN
                         * (bounds.coupling_torque.first().copied().unwrap_or(0.0) + torque_scale)
