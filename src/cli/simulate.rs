@@ -557,9 +557,9 @@ mod tests {
             assert_eq!(code, ExitCode::SUCCESS, "{stderr}");
             stdout.lines().last().expect("verdict").to_owned()
         };
-        // The three-inertia step settles in about 4.3 s (runtime/tests/chain_scenarios.rs).
+        // The three-inertia step settles in about 2.0 s (runtime/tests/chain_scenarios.rs).
         let settled = run("6");
-        assert!(settled.starts_with("pid-m3: settled in 4."), "{settled}");
+        assert!(settled.starts_with("pid-m3: settled in 2.0"), "{settled}");
         assert!(settled.contains(" s (2 % band); overshoot "), "{settled}");
         assert!(
             settled.contains("theta_m3_model ") && settled.contains(" rad"),

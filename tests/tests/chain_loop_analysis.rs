@@ -52,7 +52,7 @@ const RANK_TOLERANCE: f64 = 1e-8;
 /// the real pair at 1000 and 1003.4 rad/s (the reaction-torque filter and a Kalman error
 /// mode, z⁴ = 0.3679 and 0.3665 once decimated), which still carried e⁻⁵ of its amplitude.
 /// From 20 ms on every fitted mode agrees with the analysis to 1.1e-10 (two-inertia) and
-/// 3e-6 (three-inertia, its 0.9 rad/s real mode; the others to 7e-7).
+/// 4.3e-11 (three-inertia).
 const SKIP: f64 = 20e-3;
 /// A fitted mode counts as visible when its share of the signal's energy is at least this.
 const VISIBLE_ENERGY: f64 = 1e-6;
@@ -285,7 +285,7 @@ fn check_impulse_response(source: &str, seconds: f64) {
 
 /// Largest difference between the runtime's and the analysis' response to the current pulse,
 /// relative to the response's peak. RK4 with 20 sub-steps against the exact discretisation:
-/// measured 1.8e-9 (two-inertia, 0.4 s) and 4.4e-10 (three-inertia, 4 s).
+/// measured 1.8e-9 (two-inertia, 0.4 s) and 4.7e-10 (three-inertia, 4 s).
 const IMPULSE_TOLERANCE: f64 = 1e-8;
 
 /// The analysis' closed loop, driven by the same current pulse, reproduces the runtime's
@@ -431,9 +431,11 @@ fn pulse_response_growth(model: &Model, gain: f64, seconds: f64, window: f64) ->
 
 /// Relative step around the analysed critical gain factor at which the runtime loop must be
 /// on either side of stability: the margin is asserted to 0.2 % of the factor. Measured for
-/// three-inertia (critical factor 1.005530, 0.05 dB): the pulse response decays at 9.25e-2 1/s
-/// at 0.2 % below and grows at 9.26e-2 1/s at 0.2 % above, oscillating at 11.286 rad/s
-/// against the analysed 11.271 rad/s phase crossover; for two-inertia (1.187122, 1.49 dB)
+/// three-inertia (critical factor 7.953053, 18.01 dB): the pulse response decays at 1.50e-2 1/s
+/// at 0.2 % below and grows at 1.54e-2 1/s at 0.2 % above, oscillating at 18.332 rad/s
+/// against the analysed 18.328 rad/s phase crossover; for the same chain with the paper's
+/// disturbance observer (critical factor 1.005530, 0.05 dB) −9.25e-2 and +9.26e-2 1/s,
+/// oscillating at 11.286 rad/s against 11.271 rad/s; for two-inertia (1.187122, 1.49 dB)
 /// −5.05e-1 and +5.07e-1 1/s, oscillating at 69.996 rad/s against 69.808 rad/s.
 const GAIN_FLIP: f64 = 2e-3;
 
@@ -481,6 +483,33 @@ fn check_gain_margin(source: &str, seconds: f64, window: f64) {
 #[test]
 fn three_inertia_gain_margin_is_where_the_runtime_loop_turns_unstable() {
     check_gain_margin(THREE_INERTIA, 40.0, 4.0);
+}
+
+/// `models/three-inertia.plant` with the paper's disturbance observer (the rotor alone as
+/// nominal inertia, 100 rad/s) and the gains that observer allows at all (`k_p` = 0.05 A/rad,
+/// `k_d` = 0.05 A·s/rad, 200 rad/s derivative filter): the loop docs/THEORY.md §6.4 analyses,
+/// with a gain margin of 0.05 dB.
+fn paper_observer_three_inertia() -> String {
+    let start = THREE_INERTIA
+        .find("    observer disturbance {")
+        .expect("a disturbance observer");
+    let end = start + THREE_INERTIA[start..].find("    }\n").expect("its end") + 6;
+    let source = format!(
+        "{}    observer disturbance {{ bandwidth = 100 rad/s; }}\n{}",
+        &THREE_INERTIA[..start],
+        &THREE_INERTIA[end..]
+    );
+    let retuned = ["kp = 0.15 A/rad;", "kd = 0.12 A*s/rad;", "derivative_bandwidth = 20 rad/s;"];
+    let paper = ["kp = 0.05 A/rad;", "kd = 0.05 A*s/rad;", "derivative_bandwidth = 200 rad/s;"];
+    retuned.iter().zip(paper).fold(source, |source, (from, to)| {
+        assert!(source.contains(from), "{from}");
+        source.replace(from, to)
+    })
+}
+
+#[test]
+fn the_paper_observer_s_gain_margin_is_where_the_runtime_loop_turns_unstable() {
+    check_gain_margin(&paper_observer_three_inertia(), 40.0, 4.0);
 }
 
 #[test]
