@@ -84,11 +84,16 @@ fn three_inertia_parameters_are_in_si_under_their_paths() {
     check("m3.inertia", 6192.707e-7);
     check("coupling.motor-m1.stiffness", 1620.0 * 0.03 * 0.03);
     check("coupling.m2-m3.damping", 0.084 * 0.03 * 0.03);
-    check("observer.disturbance.bandwidth", 100.0);
-    check("observer.disturbance.nominal_inertia", 209e-7);
+    check("observer.disturbance.bandwidth", 3.0);
+    // J_m + J_1 + J_2 + J_3, the whole chain.
+    check(
+        "observer.disturbance.nominal_inertia",
+        (209.0 + 5152.99 + 5152.99 + 6192.707) * 1e-7,
+    );
     check("observer.position.derivative_bandwidth", 150.0);
-    check("controller.pid.kp", 0.05);
-    check("controller.pid.kd", 0.05);
+    check("controller.pid.kp", 0.15);
+    check("controller.pid.kd", 0.12);
+    check("controller.pid.derivative_bandwidth", 20.0);
     // Every parameter path that came from the source is located in the source map.
     let compiled = compile(&source);
     for path in [

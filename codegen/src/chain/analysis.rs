@@ -505,8 +505,8 @@ mod tests {
     }
 
     #[test]
-    fn the_shipped_gains_are_stable_and_large_gains_are_not() {
-        let model = with_gains(0.05, 0.0, 0.05);
+    fn the_shipped_loop_is_stable_and_the_papers_disturbance_observer_is_not() {
+        let model = three_inertia_model();
         let chain = chain_of(&model);
         let designed = design(&model, chain, &plantc_dsl::SourceMap::default()).expect("designs");
         let report = designed.analysis.as_ref().expect("analysed");
@@ -520,7 +520,14 @@ mod tests {
         let step = report.step.expect("a step prediction");
         assert!((step.final_value - 1.0).abs() < 1e-3, "{step:?}");
 
-        let model = with_gains(2.0, 0.5, 0.1);
+        // The rotor alone as the DOB's nominal inertia cancels the chain's reaction torque
+        // (docs/THEORY.md §6.4): the same PID no longer stabilises the loop.
+        let mut model = three_inertia_model();
+        if let Plant::Chain(chain) = &mut model.plant {
+            let rotor = chain.actuator.inertia;
+            let dob = chain.observers.disturbance.as_mut().expect("a DOB");
+            (dob.nominal_inertia, dob.bandwidth) = (rotor, 100.0);
+        }
         let diagnostics = design(&model, chain_of(&model), &plantc_dsl::SourceMap::default())
             .expect_err("an unstable loop is rejected");
         assert_eq!(diagnostics[0].code, plantc_dsl::codes::UNSTABLE_LOOP);
