@@ -38,8 +38,11 @@ macro_rules! single_precision_test {
     (disturbance) => {
         #[test]
         fn disturbance_observer_in_single_precision() {
-            // One state with pole < 1: rounding does not accumulate beyond a few ulps of the
-            // state, which is of the size of the output.
+            // One state with pole a < 1: rounding accumulates over about 1/(1 − a) steps, and
+            // the output is the state minus g·J_mo·ω, a difference of terms that can exceed
+            // it. Measured for three-inertia (3 rad/s, a = 0.997: about 334 steps) 1.16e-5 of
+            // the peak, for two-inertia (1000 rad/s) 1.2e-6; the bound keeps a factor of 2.6
+            // over the larger.
             let (mut single, mut double) = (
                 single::DisturbanceObserver::new(),
                 double::DisturbanceObserver::new(),
@@ -49,7 +52,7 @@ macro_rules! single_precision_test {
                 ours.push(single.step(current as f32, velocity as f32));
                 reference.push(double.step(current, velocity));
             }
-            assert_tracks("DisturbanceObserver f32", &ours, &reference, 1e-5);
+            assert_tracks("DisturbanceObserver f32", &ours, &reference, 3e-5);
         }
     };
     (reaction_torque) => {
