@@ -118,6 +118,9 @@ pub const INTERNAL_ERROR: &str = "E0599";
 /// The nominal closed loop (plant, sensors and every generated block, current limit ignored)
 /// has a pole on or outside the unit circle; reported at the controller.
 pub const UNSTABLE_LOOP: &str = "E0600";
+/// A `controller pid` gives both gains (`kp`, `ki`, `kd`) and a specification (`bandwidth`,
+/// `damping`), or only part of a specification.
+pub const PID_GAINS_AND_SPECIFICATION: &str = "E0610";
 
 /// The truth model of `plantc simulate --truth` differs from the model in structure: plant
 /// kind, sample time, actuator or mass names, joints, links or the tool's link.

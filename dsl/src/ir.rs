@@ -288,6 +288,24 @@ pub struct Pid {
     pub kd: f64,
     /// Bandwidth of the filtered derivative of the estimate, rad/s. Invariant: > 0.
     pub derivative_bandwidth: f64,
+    /// The specification the gains were derived from, when the model gives one instead of
+    /// `kp`, `ki`, `kd` (docs/THEORY.md §6.5); `None` when the gains are written.
+    pub specification: Option<PidSpecification>,
+}
+
+/// A closed-loop specification of the sensorless PID: the gains place the poles of the
+/// disturbance-compensated rigid drive, `J_mo θ̈ = k_to i`, at natural frequency `ω` and damping
+/// `ζ` (docs/THEORY.md §6.5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PidSpecification {
+    /// `ω`, rad/s. Invariant: > 0.
+    pub bandwidth: f64,
+    /// `ζ`, no unit. Invariant: > 0.
+    pub damping: f64,
+    /// The disturbance observer's nominal inertia `J_mo` the gains were derived for, kg·m².
+    pub nominal_inertia: f64,
+    /// The disturbance observer's nominal torque constant `k_to`, N·m/A.
+    pub nominal_torque_constant: f64,
 }
 
 // ---------------------------------------------------------------------------------------------

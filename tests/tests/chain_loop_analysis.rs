@@ -499,12 +499,23 @@ fn paper_observer_three_inertia() -> String {
         &THREE_INERTIA[..start],
         &THREE_INERTIA[end..]
     );
-    let retuned = ["kp = 0.15 A/rad;", "kd = 0.12 A*s/rad;", "derivative_bandwidth = 20 rad/s;"];
-    let paper = ["kp = 0.05 A/rad;", "kd = 0.05 A*s/rad;", "derivative_bandwidth = 200 rad/s;"];
-    retuned.iter().zip(paper).fold(source, |source, (from, to)| {
-        assert!(source.contains(from), "{from}");
-        source.replace(from, to)
-    })
+    let retuned = [
+        "kp = 0.15 A/rad;",
+        "kd = 0.12 A*s/rad;",
+        "derivative_bandwidth = 20 rad/s;",
+    ];
+    let paper = [
+        "kp = 0.05 A/rad;",
+        "kd = 0.05 A*s/rad;",
+        "derivative_bandwidth = 200 rad/s;",
+    ];
+    retuned
+        .iter()
+        .zip(paper)
+        .fold(source, |source, (from, to)| {
+            assert!(source.contains(from), "{from}");
+            source.replace(from, to)
+        })
 }
 
 #[test]

@@ -76,6 +76,7 @@ pub fn three_inertia_chain() -> Chain {
             ki: 0.0,
             kd: 0.12,
             derivative_bandwidth: 20.0,
+            specification: None,
         }),
     }
 }

@@ -27,7 +27,7 @@ pub fn lower(top: &mut Reader<'_>, context: &mut Context) -> ir::Chain {
     let couplings = lower_couplings(top, &node_names, context);
     let output = lower_output(top, &masses, context);
     let observers = lower_observers(top, &actuator, masses.len(), context);
-    let pid = lower_pid(top, &masses, &observers, context);
+    let pid = lower_pid(top, &actuator, &masses, &observers, context);
     ir::Chain {
         actuator,
         masses,
@@ -678,6 +678,7 @@ fn lower_model_observer(
 
 fn lower_pid(
     top: &mut Reader<'_>,
+    actuator: &ir::Actuator,
     masses: &[ir::Mass],
     observers: &ir::ChainObservers,
     context: &mut Context,
@@ -737,13 +738,10 @@ fn lower_pid(
         Some(_) => ir::PositionEstimator::Recursive,
         None => default_estimator,
     };
-    let kp = reader.required_scalar("kp", expect::PID_KP, Range::NonNegative, context);
-    let ki = reader.scalar_or("ki", expect::PID_KI, Range::NonNegative, 0.0, context);
-    let kd = reader.scalar_or("kd", expect::PID_KD, Range::NonNegative, 0.0, context);
-    let derivative_bandwidth = reader.required_scalar(
-        "derivative_bandwidth",
-        expect::ANGULAR_RATE,
-        Range::Positive,
+    let gains = super::pid_gains::lower_gains(
+        &mut reader,
+        observers.disturbance.as_ref(),
+        actuator,
         context,
     );
     reader.finish(context);
@@ -751,9 +749,10 @@ fn lower_pid(
     Some(ir::Pid {
         target,
         estimator,
-        kp,
-        ki,
-        kd,
-        derivative_bandwidth,
+        kp: gains.kp,
+        ki: gains.ki,
+        kd: gains.kd,
+        derivative_bandwidth: gains.derivative_bandwidth,
+        specification: gains.specification,
     })
 }

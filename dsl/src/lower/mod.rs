@@ -12,6 +12,7 @@ pub mod joint;
 pub mod kinematics;
 pub mod manipulator;
 pub mod manipulator_control;
+pub mod pid_gains;
 
 use common::{Context, Range, Reader, unknown_word};
 

@@ -80,6 +80,7 @@ pub fn three_inertia() -> ir::Model {
             ki: 0.0,
             kd: 0.12,
             derivative_bandwidth: 20.0,
+            specification: None,
         }),
     };
     ir::Model {
@@ -151,6 +152,7 @@ pub fn two_inertia() -> ir::Model {
             ki: 0.1875,
             kd: 0.009375,
             derivative_bandwidth: 100.0,
+            specification: None,
         }),
     };
     ir::Model {

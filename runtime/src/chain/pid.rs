@@ -139,6 +139,7 @@ mod tests {
             ki,
             kd,
             derivative_bandwidth: 100.0,
+            specification: None,
         }
     }
 
