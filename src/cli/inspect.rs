@@ -7,7 +7,11 @@
 //!
 //! JSON keys: `name`, `kind` (`"chain"` | `"manipulator"`), `dof` (chain: masses + 1 for the
 //! motor; manipulator: joints), `sample_time_s`, `parameters`; chains add `masses`,
-//! `total_inertia_kg_m2`, `modes_rad_s`, `modes_hz`, `mode_shapes`; manipulators add `joints`
+//! `total_inertia_kg_m2`, `modes_rad_s`, `modes_hz`, `mode_shapes` and, with a PID,
+//! `pid_gains` (`kp_a_per_rad`, `ki_a_per_rad_s`, `kd_a_s_per_rad`,
+//! `derivative_bandwidth_rad_s`, `derived`, and for derived gains `specification`:
+//! `bandwidth_rad_s`, `damping`, `nominal_inertia_kg_m2`, `nominal_torque_constant_n_m_per_a`);
+//! manipulators add `joints`
 //! (`name`, `type`, `limits`: `lower`, `upper`, `velocity`, `effort` or null) and `tool_link`.
 //! Both kinds add `operation_counts`: for every generated function or `step`, its additions,
 //! multiplications, divisions, comparisons, sines/cosines, square roots and `flops` (the sum
@@ -203,6 +207,64 @@ fn chain_sections(chain: &ir::Chain, report: &mut Map<String, Value>) {
     report.insert("modes_rad_s".into(), json!(modes.frequencies_rad_s));
     report.insert("modes_hz".into(), json!(hertz));
     report.insert("mode_shapes".into(), json!(modes.shapes));
+    if let Some(pid) = &chain.pid {
+        report.insert("pid_gains".into(), pid_gains_json(pid));
+    }
+}
+
+/// The PID's gains in SI and, when derived, the specification and nominal drive they come from.
+fn pid_gains_json(pid: &ir::Pid) -> Value {
+    let mut gains = json!({
+        "kp_a_per_rad": pid.kp,
+        "ki_a_per_rad_s": pid.ki,
+        "kd_a_s_per_rad": pid.kd,
+        "derivative_bandwidth_rad_s": pid.derivative_bandwidth,
+        "derived": pid.specification.is_some(),
+    });
+    if let Some(specification) = &pid.specification {
+        gains["specification"] = json!({
+            "bandwidth_rad_s": specification.bandwidth,
+            "damping": specification.damping,
+            "nominal_inertia_kg_m2": specification.nominal_inertia,
+            "nominal_torque_constant_n_m_per_a": specification.nominal_torque_constant,
+        });
+    }
+    gains
+}
+
+/// How a derived PID's gains follow from its specification (docs/THEORY.md §6.5).
+fn pid_gains_text(pid: &ir::Pid, out: &mut String) {
+    let Some(specification) = &pid.specification else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "
+PID gains from the specification bandwidth {} rad/s, damping {} (docs/THEORY.md §6.5):",
+        format_number(specification.bandwidth),
+        format_number(specification.damping)
+    );
+    let _ = writeln!(
+        out,
+        "  poles placed on the disturbance-compensated rigid drive J_mo θ̈ = k_to i, J_mo = {} kg*m^2, k_to = {} N*m/A",
+        format_number(specification.nominal_inertia),
+        format_number(specification.nominal_torque_constant)
+    );
+    let _ = writeln!(out, "  kp = J_mo ω²/k_to = {} A/rad", format_number(pid.kp));
+    let _ = writeln!(
+        out,
+        "  kd = 2 ζ ω J_mo/k_to = {} A*s/rad",
+        format_number(pid.kd)
+    );
+    let _ = writeln!(
+        out,
+        "  ki = 0 A/(rad*s) (the disturbance observer removes constant disturbances)"
+    );
+    let _ = writeln!(
+        out,
+        "  derivative filter {} rad/s; the closed-loop analysis below checks the whole loop",
+        format_number(pid.derivative_bandwidth)
+    );
 }
 
 fn manipulator_sections(manipulator: &ir::Manipulator, report: &mut Map<String, Value>) {
@@ -350,6 +412,9 @@ fn chain_text(chain: &ir::Chain, report: &Map<String, Value>, out: &mut String) 
             shape_text.join(", ")
         );
     }
+    if let Some(pid) = &chain.pid {
+        pid_gains_text(pid, out);
+    }
 }
 
 fn manipulator_text(manipulator: &ir::Manipulator, out: &mut String) {
@@ -461,6 +526,40 @@ mod tests {
                 .as_f64()
                 .is_some()
         );
+    }
+
+    #[test]
+    fn derived_pid_gains_are_reported_with_their_specification() {
+        let root = tempfile::tempdir().expect("temporary directory");
+        let source = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("models/three-inertia.plant"),
+        )
+        .expect("model");
+        let specified = source
+            .replace("kp = 0.15 A/rad;", "bandwidth = 5 rad/s;")
+            .replace("ki = 0 A/(rad*s);", "damping = 0.7;")
+            .replace("kd = 0.12 A*s/rad;", "")
+            .replace("derivative_bandwidth = 20 rad/s;", "");
+        let path = root.path().join("specified.plant");
+        std::fs::write(&path, specified).expect("write");
+        let loaded = super::super::load::load_as(&path, &path).expect("the model loads");
+        let derived = derived(&loaded);
+        let report = sections(&loaded, derived.as_ref());
+        let gains = &report["pid_gains"];
+        assert_eq!(gains["derived"], true);
+        assert_eq!(gains["specification"]["bandwidth_rad_s"], 5.0);
+        assert_eq!(gains["specification"]["damping"], 0.7);
+        // J_mo ω²/k_to with the whole chain as J_mo: 1.6707687e-3 · 25 / 0.0406.
+        let kp = gains["kp_a_per_rad"].as_f64().expect("kp");
+        assert!((kp - 1.6707687e-3 * 25.0 / 0.0406).abs() < 1e-12, "{kp}");
+        assert_eq!(gains["derivative_bandwidth_rad_s"], 20.0);
+        let text = text_report(&loaded, &report, derived.as_ref());
+        assert!(text.contains("PID gains from the specification bandwidth 5 rad/s, damping 0.7"));
+        assert!(text.contains("kp = J_mo ω²/k_to = 1.0288 A/rad"), "{text}");
+        // Written gains are reported as such.
+        let shipped = report("three-inertia.plant");
+        assert_eq!(shipped["pid_gains"]["derived"], false);
+        assert_eq!(shipped["pid_gains"]["kp_a_per_rad"], 0.15);
     }
 
     #[test]
