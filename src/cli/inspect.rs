@@ -544,8 +544,8 @@ mod tests {
         std::fs::write(&path, specified).expect("write");
         let loaded = super::super::load::load_as(&path, &path).expect("the model loads");
         let derived = derived(&loaded);
-        let report = sections(&loaded, derived.as_ref());
-        let gains = &report["pid_gains"];
+        let specified = sections(&loaded, derived.as_ref());
+        let gains = &specified["pid_gains"];
         assert_eq!(gains["derived"], true);
         assert_eq!(gains["specification"]["bandwidth_rad_s"], 5.0);
         assert_eq!(gains["specification"]["damping"], 0.7);
@@ -553,7 +553,7 @@ mod tests {
         let kp = gains["kp_a_per_rad"].as_f64().expect("kp");
         assert!((kp - 1.6707687e-3 * 25.0 / 0.0406).abs() < 1e-12, "{kp}");
         assert_eq!(gains["derivative_bandwidth_rad_s"], 20.0);
-        let text = text_report(&loaded, &report, derived.as_ref());
+        let text = text_report(&loaded, &specified, derived.as_ref());
         assert!(text.contains("PID gains from the specification bandwidth 5 rad/s, damping 0.7"));
         assert!(text.contains("kp = J_mo ω²/k_to = 1.0288 A/rad"), "{text}");
         // Written gains are reported as such.
