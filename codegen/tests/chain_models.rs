@@ -7,52 +7,39 @@ use plantc_codegen::{Float, generate, operation_counts};
 use plantc_dsl::ir::{MassId, Plant};
 
 mod chain_common;
+mod model_files;
 
 use chain_common::{compile, options, three_inertia_source};
+use model_files::{file_name, plant_files};
 
 #[test]
 fn generated_source_of_every_chain_model() {
-    insta::glob!("../../models", "*.plant", |path| {
-        let source = std::fs::read_to_string(path).expect("readable model");
-        let (model, source_map) = compile(&source);
-        if !matches!(model.plant, Plant::Chain(_)) {
-            return;
-        }
-        let file_name = path
-            .file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_default();
+    for (path, model, source_map) in chain_models() {
+        let file_name = file_name(&path);
         let shown = format!("models/{file_name}");
         let generated =
             generate(&model, &source_map, &options(&shown, Float::F64, false)).expect("generates");
-        insta::assert_snapshot!("lib_rs", generated.lib_rs);
-        insta::assert_snapshot!("readme", generated.readme);
-        insta::assert_snapshot!("cargo_toml", generated.cargo_toml);
-    });
+        insta::with_settings!({ snapshot_suffix => file_name, input_file => &path }, {
+            insta::assert_snapshot!("lib_rs", generated.lib_rs);
+            insta::assert_snapshot!("readme", generated.readme);
+            insta::assert_snapshot!("cargo_toml", generated.cargo_toml);
+        });
+    }
 }
 
-/// Every chain model directly in `models/`, compiled, with its path.
+/// Every chain model directly in `models/`, compiled, with its path, in name order.
 fn chain_models() -> Vec<(
     std::path::PathBuf,
     plantc_dsl::ir::Model,
     plantc_dsl::SourceMap,
 )> {
-    let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
-    let mut models = Vec::new();
-    for entry in std::fs::read_dir(directory).expect("models") {
-        let path = entry.expect("entry").path();
-        if path
-            .extension()
-            .is_none_or(|extension| extension != "plant")
-        {
-            continue;
-        }
-        let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
-        if matches!(model.plant, Plant::Chain(_)) {
-            models.push((path, model, source_map));
-        }
-    }
-    models
+    plant_files("")
+        .into_iter()
+        .filter_map(|path| {
+            let (model, source_map) = compile(&std::fs::read_to_string(&path).expect("readable"));
+            matches!(model.plant, Plant::Chain(_)).then_some((path, model, source_map))
+        })
+        .collect()
 }
 
 #[test]

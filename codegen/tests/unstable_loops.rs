@@ -3,14 +3,18 @@
 //! with `E0600`, located at the controller block, with a help line; the rendered diagnostics
 //! are snapshots.
 
+mod model_files;
+
+use model_files::{file_name, plant_files};
+
 #[test]
 fn every_unstable_loop_is_rejected_at_its_controller() {
-    insta::glob!("../../models", "fail/loop/*.plant", |path| {
-        let source = std::fs::read_to_string(path).expect("readable model");
-        let name = format!(
-            "models/fail/loop/{}",
-            path.file_name().expect("a file name").to_string_lossy()
-        );
+    let files = plant_files("fail/loop");
+    assert!(!files.is_empty(), "no models in models/fail/loop/");
+    for path in files {
+        let source = std::fs::read_to_string(&path).expect("readable model");
+        let file_name = file_name(&path);
+        let name = format!("models/fail/loop/{file_name}");
         let compiled = plantc_dsl::compile(&source);
         let model = compiled.model.unwrap_or_else(|| {
             panic!(
@@ -32,6 +36,8 @@ fn every_unstable_loop_is_rejected_at_its_controller() {
             "{name}: not at the controller"
         );
         let rendered = plantc_dsl::diag::render(&errors, &name, &source, false);
-        insta::assert_snapshot!(rendered);
-    });
+        insta::with_settings!({ snapshot_suffix => file_name, input_file => &path }, {
+            insta::assert_snapshot!(rendered);
+        });
+    }
 }

@@ -5,37 +5,86 @@
 //! colourless rendering a user sees, with `file:line:col`, the underlined span, the message
 //! and the help line.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// `models/<relative>` for a path found by the glob, with `/` separators on every platform.
-fn display_name(path: &Path) -> String {
-    let parts: Vec<String> = path
-        .components()
-        .map(|part| part.as_os_str().to_string_lossy().into_owned())
-        .collect();
-    let start = parts.iter().rposition(|part| part == "models").unwrap_or(0);
-    parts[start..].join("/")
+/// A model file: its path, its snapshot suffix and the name diagnostics show it under.
+struct ModelFile {
+    path: PathBuf,
+    suffix: String,
+    shown: String,
+}
+
+/// The `.plant` files directly in each of `models/<root>/<subdirectory>`, sorted. The suffix is
+/// the path below `models/<root>` with `/` written `__` (the names of the snapshots on record);
+/// the shown name is `models/…` with `/` on every platform.
+fn plant_files(root: &str, subdirectories: &[&str]) -> Vec<ModelFile> {
+    let root_directory = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models")
+        .join(root);
+    let join = |parts: &[&str]| {
+        parts
+            .iter()
+            .filter(|part| !part.is_empty())
+            .copied()
+            .collect::<Vec<_>>()
+            .join("/")
+    };
+    let mut files = Vec::new();
+    for subdirectory in subdirectories {
+        let directory = root_directory.join(subdirectory);
+        for entry in std::fs::read_dir(&directory)
+            .unwrap_or_else(|error| panic!("{}: {error}", directory.display()))
+        {
+            let path = entry.expect("directory entry").path();
+            if path
+                .extension()
+                .is_none_or(|extension| extension != "plant")
+            {
+                continue;
+            }
+            let name = path.file_name().expect("a file name").to_string_lossy();
+            let relative = join(&[subdirectory, &name]);
+            files.push(ModelFile {
+                suffix: relative.replace('/', "__"),
+                shown: join(&["models", root, &relative]),
+                path,
+            });
+        }
+    }
+    files.sort_by(|a, b| a.path.cmp(&b.path));
+    assert!(!files.is_empty(), "no models in models/{root}");
+    files
 }
 
 #[test]
 fn ir_of_every_model() {
-    insta::glob!("../../models", "{*.plant,scaling/*.plant}", |path| {
-        let source = std::fs::read_to_string(path).expect("readable model");
+    for ModelFile {
+        path,
+        suffix,
+        shown: name,
+    } in plant_files("", &["", "scaling"])
+    {
+        let source = std::fs::read_to_string(&path).expect("readable model");
         let compiled = plantc_dsl::compile(&source);
-        let name = display_name(path);
         let rendered = plantc_dsl::diag::render(&compiled.diagnostics, &name, &source, false);
         let model = compiled.model.unwrap_or_else(|| panic!("{rendered}"));
         let json = serde_json::to_string_pretty(&model).expect("the IR serialises");
-        insta::assert_snapshot!(json);
-    });
+        insta::with_settings!({ snapshot_suffix => suffix, input_file => &path }, {
+            insta::assert_snapshot!(json);
+        });
+    }
 }
 
 #[test]
 fn diagnostics_of_every_invalid_model() {
-    insta::glob!("../../models", "fail/*.plant", |path| {
-        let bytes = std::fs::read(path).expect("readable file");
+    for ModelFile {
+        path,
+        suffix,
+        shown: name,
+    } in plant_files("fail", &[""])
+    {
+        let bytes = std::fs::read(&path).expect("readable file");
         let (source, compiled) = plantc_dsl::compile_bytes(&bytes);
-        let name = display_name(path);
         assert!(
             compiled.model.is_none(),
             "{name} compiled, but it is in models/fail/"
@@ -56,6 +105,8 @@ fn diagnostics_of_every_invalid_model() {
             );
         }
         let rendered = plantc_dsl::diag::render(&compiled.diagnostics, &name, &source, false);
-        insta::assert_snapshot!(rendered);
-    });
+        insta::with_settings!({ snapshot_suffix => suffix, input_file => &path }, {
+            insta::assert_snapshot!(rendered);
+        });
+    }
 }

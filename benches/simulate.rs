@@ -1,6 +1,6 @@
 //! Simulation speed of every scenario of every model in `models/`.
 //!
-//! Run with `cargo bench -p plantc-runtime --bench simulate`. Before divan's timing table, a
+//! Run with `cargo bench -p plantc-benches --bench simulate`. Before divan's timing table, a
 //! plain table gives the figure of interest directly: simulated seconds per wall-clock second
 //! for each `(model, scenario)`, from one run of [`BENCH_DURATION`] simulated seconds with
 //! realistic sensors. In divan's table the throughput counter counts simulated milliseconds,

@@ -1,7 +1,7 @@
 //! Benchmarks of the generated chain code beside the runtime's reference implementation of the
 //! same step, for every chain model in `models/`.
 //!
-//! Run with `cargo bench -p plantc-tests --bench controller`. First a plain timing loop prints,
+//! Run with `cargo bench -p plantc-benches --bench controller`. First a plain timing loop prints,
 //! per model and block, the generated and the runtime nanoseconds per step and their ratio
 //! (median of several rounds over a fixed, seeded measurement sequence); then divan runs the
 //! same steps with its own statistics.

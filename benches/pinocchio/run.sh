@@ -2,8 +2,8 @@
 # Builds bench.cpp against Pinocchio and CppADCodeGen installed from PyPI wheels into a
 # virtual environment, and runs it on the Panda and UR5 of example-robot-data.
 #
-#   tests/benches/pinocchio/run.sh                 # wall clock, ns per state
-#   tests/benches/pinocchio/run.sh --instructions  # callgrind, instructions per state
+#   benches/pinocchio/run.sh                 # wall clock, ns per state
+#   benches/pinocchio/run.sh --instructions  # callgrind, instructions per state
 #
 # Needs python3 with venv, g++, and valgrind for --instructions. Everything is written under
 # target/pinocchio-bench (or $PINOCCHIO_BENCH_DIR), including the libraries CppADCodeGen

@@ -5,9 +5,9 @@
 //! implementation (recursive Newton–Euler, composite rigid body, Jacobians).
 //!
 //! ```sh
-//! cargo bench -p plantc-tests --bench dynamics                    # wall clock, ns per state
-//! cargo bench -p plantc-tests --bench dynamics -- --instructions  # callgrind, instructions per state
-//! cargo bench -p plantc-tests --bench dynamics -- ur5 panda       # only the models named so
+//! cargo bench -p plantc-benches --bench dynamics                    # wall clock, ns per state
+//! cargo bench -p plantc-benches --bench dynamics -- --instructions  # callgrind, instructions per state
+//! cargo bench -p plantc-benches --bench dynamics -- ur5 panda       # only the models named so
 //! ```
 //!
 //! Protocol: 1024 seeded random joint states (every component uniform in ±2 rad, rad/s,
