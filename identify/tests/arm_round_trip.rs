@@ -2,9 +2,7 @@
 //! `models/truth/three-dof-direct-drive.plant` (the forearm's mass ×1.1, every friction table
 //! ×1.3) with realistic sensors, identified with the nominal model.
 
-mod common;
-
-use common::{identify, load, log_of, simulate};
+use crate::common::{identify, load, log_of, simulate};
 use plantc_dsl::ir::Plant;
 use plantc_identify::Experiment;
 

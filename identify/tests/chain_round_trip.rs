@@ -3,9 +3,7 @@
 //! the damping ×1.6 and the rotor inertia ×1.1) with realistic sensors, identify with the
 //! nominal model, and compare with the truth's numbers.
 
-mod common;
-
-use common::{identify, load, log_of, simulate};
+use crate::common::{identify, load, log_of, simulate};
 use plantc_dsl::ir::Plant;
 use plantc_identify::{Estimate, Experiment, Identification};
 

@@ -7,9 +7,7 @@
 //! loop reproduces the runtime's (`tests/tests/chain_lockstep.rs`,
 //! `tests/tests/manipulator_control_force.rs`).
 
-mod common;
-
-use common::{Loaded, identify, load, log_of, simulate};
+use crate::common::{Loaded, identify, load, log_of, simulate};
 use plantc_codegen::{EmitOptions, Float};
 use plantc_dsl::ir::Plant;
 use plantc_identify::{Experiment, Identification};

@@ -471,11 +471,11 @@ mod tests {
             }],
         };
         let bytes = render_bode_png(&figure).expect("renders");
-        let image = image::load_from_memory(&bytes).expect("a PNG").to_rgb8();
-        assert_eq!((image.width(), image.height()), FIGURE_SIZE);
-        let orange = image
-            .pixels()
-            .filter(|pixel| pixel.0 == [REFERENCE_ORANGE.0, REFERENCE_ORANGE.1, REFERENCE_ORANGE.2])
+        let (width, height, pixels) = crate::plot::decode_png(&bytes);
+        assert_eq!((width, height), FIGURE_SIZE);
+        let orange = pixels
+            .chunks_exact(3)
+            .filter(|pixel| *pixel == [REFERENCE_ORANGE.0, REFERENCE_ORANGE.1, REFERENCE_ORANGE.2])
             .count();
         // The marker crosses both panels (hundreds of pixels high, three wide).
         assert!(orange > 900, "{orange}");

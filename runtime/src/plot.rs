@@ -33,9 +33,6 @@
 
 use std::sync::OnceLock;
 
-use image::ImageEncoder as _;
-use image::codecs::png::PngEncoder;
-
 use plotters::backend::RGBPixel;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -129,10 +126,30 @@ pub(crate) fn encode_png(
     let mut pixels = vec![255_u8; width as usize * height as usize * 3];
     draw(&mut pixels)?;
     let mut png = Vec::new();
-    PngEncoder::new(&mut png)
-        .write_image(&pixels, width, height, image::ColorType::Rgb8)
+    let mut encoder = png::Encoder::new(&mut png, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder
+        .write_header()
+        .and_then(|mut writer| {
+            writer.write_image_data(&pixels)?;
+            writer.finish()
+        })
         .map_err(|error| PlotError(format!("encoding {name}: {error}")))?;
     Ok(png)
+}
+
+/// The RGB pixels of a PNG this module wrote: `(width, height, row-major RGB bytes)`.
+#[cfg(test)]
+pub(crate) fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .expect("a valid PNG");
+    let mut pixels = vec![0; reader.output_buffer_size().expect("a buffer size")];
+    let frame = reader.next_frame(&mut pixels).expect("a frame");
+    assert_eq!(frame.color_type, png::ColorType::Rgb, "an RGB image");
+    pixels.truncate(frame.buffer_size());
+    (frame.width, frame.height, pixels)
 }
 
 /// How one curve is drawn.
@@ -691,11 +708,13 @@ mod tests {
 
     /// How many pixels of `colour` the rows `rows` of the PNG `bytes` hold.
     fn count(bytes: &[u8], colour: RGBColor, rows: std::ops::Range<u32>) -> usize {
-        let image = image::load_from_memory(bytes)
-            .expect("a valid PNG")
-            .to_rgb8();
-        rows.flat_map(|y| (0..image.width()).map(move |x| (x, y)))
-            .filter(|&(x, y)| image.get_pixel(x, y).0 == [colour.0, colour.1, colour.2])
+        let (width, _, pixels) = decode_png(bytes);
+        let wanted = [colour.0, colour.1, colour.2];
+        rows.flat_map(|y| (0..width).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let start = 3 * (y as usize * width as usize + x as usize);
+                pixels[start..start + 3] == wanted
+            })
             .count()
     }
 
@@ -708,8 +727,8 @@ mod tests {
         ]);
         let bytes = render_png(&trace, &with_estimate).expect("renders");
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-        let decoded = image::load_from_memory(&bytes).expect("a valid PNG");
-        assert_eq!((decoded.width(), decoded.height()), FIGURE_SIZE);
+        let (width, height, _) = decode_png(&bytes);
+        assert_eq!((width, height), FIGURE_SIZE);
         let height = FIGURE_SIZE.1;
         let panel_top = (f64::from(height) * (1.0 - ERROR_PANEL_SHARE * 0.9)) as u32;
         // The estimate lies on the truth; drawn last, its dashes are visible over it.

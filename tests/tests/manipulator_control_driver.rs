@@ -14,9 +14,7 @@
 //! torque, acceleration estimate, interactive torque, acceleration reference, force estimate,
 //! near-singular flag); `reset` answers `ok`.
 //!
-//! Included as a module by the `manipulator_control_*` tests; compiled on its own it is an
-//! empty test crate.
-#![allow(dead_code, unused_macros)]
+//! Used by the `manipulator_control_*` tests.
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
@@ -214,7 +212,7 @@ macro_rules! compiled_controller {
         use plantc_tests::$parent::$module as generated;
         type F = $float;
         struct CompiledIn(generated::Controller);
-        impl manipulator_control_driver::ControllerUnderTest for CompiledIn {
+        impl $crate::manipulator_control_driver::ControllerUnderTest for CompiledIn {
             fn reset(&mut self) {
                 self.0.reset();
             }
@@ -227,7 +225,7 @@ macro_rules! compiled_controller {
                 tool_position: &[f64; 3],
                 rotation_rows: &[[f64; 3]; 3],
                 force: &[f64; 6],
-            ) -> manipulator_control_driver::GeneratedOutput {
+            ) -> $crate::manipulator_control_driver::GeneratedOutput {
                 let joints = |values: &[f64]| -> [F; generated::DOF] {
                     ::std::array::from_fn(|joint| values[joint] as F)
                 };
@@ -245,7 +243,7 @@ macro_rules! compiled_controller {
                 let widen = |values: &[F]| -> Vec<f64> {
                     values.iter().map(|value| f64::from(*value)).collect()
                 };
-                manipulator_control_driver::GeneratedOutput {
+                $crate::manipulator_control_driver::GeneratedOutput {
                     current_reference: widen(&output.current_reference),
                     disturbance: widen(&output.disturbance),
                     external_torque: widen(&output.external_torque),

@@ -23,10 +23,9 @@
 //! happens on the three-joint arm during the position move), after which they follow a
 //! one-count different path, so their traces are not compared sample by sample.
 
-#[macro_use]
-mod manipulator_control_driver;
-
-use manipulator_control_driver::{ControllerUnderTest, compile_model, manipulator, model_text};
+use crate::manipulator_control_driver::{
+    ControllerUnderTest, compile_model, manipulator, model_text,
+};
 use nalgebra::DVector;
 use plantc_runtime::manipulator::Arm;
 use plantc_runtime::manipulator::control::{

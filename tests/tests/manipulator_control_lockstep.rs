@@ -15,10 +15,7 @@
 //! discretisation and a rotational position axis (generated and compiled by the test's driver),
 //! so that every emitted branch (ZOH/Tustin banks, force/translation/rotation rows) is covered.
 
-#[macro_use]
-mod manipulator_control_driver;
-
-use manipulator_control_driver::{
+use crate::manipulator_control_driver::{
     ControllerUnderTest, GeneratedController, GeneratedOutput, compile_as_no_std_library,
     compile_model, generated_items, manipulator, model_text,
 };

@@ -382,6 +382,15 @@ fn determinism_child_process_entry_point() {
         .unwrap_or_else(|error| panic!("cannot write {}: {error}", Path::new(&output).display()));
 }
 
+/// The test name of [`determinism_child_process_entry_point`] as the test harness knows it:
+/// its module path without the crate's name.
+fn child_test_name() -> String {
+    let module = module_path!()
+        .split_once("::")
+        .map_or("", |(_, below_crate)| below_crate);
+    format!("{module}::determinism_child_process_entry_point")
+}
+
 #[test]
 fn generation_is_identical_in_another_process_and_working_directory() {
     let scratch = tempfile::tempdir().expect("temp dir");
@@ -390,11 +399,7 @@ fn generation_is_identical_in_another_process_and_working_directory() {
     let output = scratch.path().join("corpus.txt");
     let this_test_binary = std::env::current_exe().expect("the test binary's path");
     let child = Command::new(this_test_binary)
-        .args([
-            "--exact",
-            "determinism_child_process_entry_point",
-            "--test-threads=1",
-        ])
+        .args(["--exact", &child_test_name(), "--test-threads=1"])
         .current_dir(&working_directory)
         .env(CHILD_OUTPUT_VARIABLE, &output)
         .env("TZ", "Pacific/Kiritimati")
