@@ -7,6 +7,7 @@ mod chain_observer_accuracy;
 mod chain_observers;
 mod chain_physics;
 mod chain_scenarios;
+mod chain_specified_pid;
 mod declared_sensors;
 mod manipulator_dynamics;
 mod manipulator_kinematics;
