@@ -21,4 +21,5 @@ mod manipulator_control_lockstep;
 mod manipulator_differential;
 mod manipulator_observers;
 mod references;
+mod test_layout;
 mod urdf_import;
