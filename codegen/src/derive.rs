@@ -12,6 +12,7 @@ use proc_macro2::TokenStream;
 use crate::Float;
 use crate::chain::{self, ChainEmission, FunctionOperationCount};
 use crate::loops::report::LoopReport;
+use crate::loops::robust::RobustReport;
 
 /// What a derivation yields per plant kind.
 pub enum Derived {
@@ -49,6 +50,14 @@ impl Derivation {
     pub fn loop_reports(&self) -> Vec<&LoopReport> {
         match &self.derived {
             Derived::Chain { design, .. } => design.analysis.iter().collect(),
+            Derived::Manipulator(_) => Vec::new(),
+        }
+    }
+
+    /// The loops over the model's uncertainty box, one per controller analysed over it.
+    pub fn robust_reports(&self) -> Vec<&RobustReport> {
+        match &self.derived {
+            Derived::Chain { design, .. } => design.robustness.iter().collect(),
             Derived::Manipulator(_) => Vec::new(),
         }
     }

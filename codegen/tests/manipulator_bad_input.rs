@@ -11,6 +11,7 @@ fn emit(arm: Manipulator) -> Result<proc_macro2::TokenStream, Vec<plantc_dsl::Di
         name: "bad".to_owned(),
         sample_time: 1e-3,
         discretization: Discretization::Zoh,
+        uncertainties: Vec::new(),
         plant: Plant::Manipulator(arm),
     };
     let options = EmitOptions {

@@ -112,6 +112,25 @@ pub const FORCE_AXES_UNREACHABLE: &str = "E0508";
 /// iteration) did not converge within its iteration bound or produced non-finite numbers;
 /// the model is too extreme for the sample time (stiffness, inertia or sample time far off).
 pub const NUMERICAL_FAILURE: &str = "E0509";
+/// An uncertainty whose width is negative or not finite (`± -5 %`, `± 1e300 * 1e300 %`).
+pub const UNCERTAINTY_WIDTH: &str = "E0570";
+/// An uncertainty so wide that the box reaches a value the parameter may not take: `± 100 %`
+/// or more on a quantity that must stay positive, a lower bound below zero on one that must
+/// not be negative.
+pub const UNCERTAINTY_TOO_WIDE: &str = "E0571";
+/// An absolute uncertainty in another unit than its value (`± 2 kg*m^2` on a stiffness), or a
+/// plain number without `%`.
+pub const UNCERTAINTY_UNIT: &str = "E0572";
+/// An uncertainty on something that is not a plant parameter of the chain's linear closed
+/// loop: a design value (sample time, gains, bandwidths, an observer's nominal values), a
+/// quantity outside the linear analysis (Coulomb friction, current limit, sensors), a word, a
+/// list, a manipulator parameter.
+pub const UNCERTAINTY_NOT_PHYSICAL: &str = "E0573";
+/// More uncertain parameters than vertex enumeration allows
+/// ([`crate::lower::uncertainty::MAX_UNCERTAIN_PARAMETERS`]).
+pub const TOO_MANY_UNCERTAINTIES: &str = "E0574";
+/// An uncertainty on a `let` constant: it belongs on the property that uses the value.
+pub const UNCERTAINTY_ON_LET: &str = "E0575";
 /// A failure inside the emitter: a bug in plantc, never a user error.
 pub const INTERNAL_ERROR: &str = "E0599";
 
@@ -177,6 +196,17 @@ pub const IMPLAUSIBLE_MAGNITUDE: &str = "W0007";
 /// More than [`crate::diag::MAX_ERRORS`] warnings (and no error dropped): the first ones are
 /// reported, the rest only counted.
 pub const TOO_MANY_WARNINGS: &str = "W0008";
+
+/// An uncertainty of zero width (`± 0 %`): it changes nothing and is ignored.
+pub const UNCERTAINTY_ZERO: &str = "W0570";
+/// Uncertainties in a model without a controller whose loop could be analysed over them.
+pub const UNCERTAINTY_UNUSED: &str = "W0571";
+/// The closed loop is unstable at some point of the uncertainty box (a vertex or a sampled
+/// interior point); reported at the first uncertainty with the worst case.
+pub const ROBUST_UNSTABLE: &str = "W0572";
+/// The closed loop is stable over the uncertainty box but misses a margin threshold of
+/// `W0600`–`W0602` somewhere in it; reported at the first uncertainty with the worst case.
+pub const ROBUST_MARGINS: &str = "W0573";
 
 /// The nominal loop's gain margin is below 6 dB.
 pub const LOW_GAIN_MARGIN: &str = "W0600";

@@ -92,6 +92,23 @@ pub struct Property {
     pub value_span: Span,
     /// How the value was written.
     pub written: Written,
+    /// The `± width` written after the value, if any.
+    pub uncertainty: Option<PropertyUncertainty>,
+}
+
+/// The `± width` (or `± width %`) of a property, evaluated; the lowering decides whether the
+/// property may be uncertain and turns the width into bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PropertyUncertainty {
+    /// The width, in SI (a plain number for `%`); `None` when its expression had an error,
+    /// already reported.
+    pub width: Option<Quantity>,
+    /// True for `± width %`: a width relative to the value, in percent.
+    pub percent: bool,
+    /// From the `±` to the end of the width.
+    pub span: Span,
+    /// How the width was written.
+    pub written: Written,
 }
 
 /// An evaluated block.
@@ -203,15 +220,29 @@ impl Evaluator<'_, '_> {
                     } else {
                         self.value(&binding.value)
                     };
+                    if let Some(uncertainty) = &binding.uncertainty {
+                        self.error(uncertain_let(&name.text, uncertainty.span));
+                    }
                     self.define(name, value);
                 }
                 Item::Property(binding) => {
                     let value = self.value(&binding.value);
+                    let uncertainty =
+                        binding
+                            .uncertainty
+                            .as_ref()
+                            .map(|uncertainty| PropertyUncertainty {
+                                width: self.scalar(&uncertainty.width),
+                                percent: uncertainty.percent,
+                                span: uncertainty.span,
+                                written: self.written(&uncertainty.width, None),
+                            });
                     node.properties.push(Property {
                         name: binding.name.clone(),
                         value,
                         value_span: binding.value.span,
                         written: self.written(&binding.value, None),
+                        uncertainty,
                     });
                 }
                 Item::Block(block) => {
@@ -851,6 +882,19 @@ impl Evaluator<'_, '_> {
             }
         }
     }
+}
+
+/// The error for `let name = value ± width;`: a constant has no uncertainty of its own.
+fn uncertain_let(name: &str, span: Span) -> Diagnostic {
+    Diagnostic::error(
+        codes::UNCERTAINTY_ON_LET,
+        format!("the constant `{name}` cannot carry an uncertainty"),
+        span,
+    )
+    .with_label("an uncertainty on a `let`")
+    .with_help(format!(
+        "write the uncertainty on the property that uses `{name}`, e.g. `stiffness = {name} ± 20 %;`"
+    ))
 }
 
 fn not_finite(span: Span, value: f64) -> Diagnostic {

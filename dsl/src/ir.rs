@@ -23,6 +23,92 @@ pub struct Model {
     pub discretization: Discretization,
     /// The plant, its observers and controllers.
     pub plant: Plant,
+    /// Plant parameters declared uncertain (`stiffness = 1.458 N*m/rad ± 20 %;`), in source
+    /// order. Only the closed-loop analysis reads them; everything else, the generated code
+    /// included, uses the nominal values in [`Model::plant`]. Invariants: only on a chain, at
+    /// most [`crate::lower::uncertainty::MAX_UNCERTAIN_PARAMETERS`], each parameter once, each
+    /// box of positive width containing its nominal value and within the parameter's range.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub uncertainties: Vec<Uncertainty>,
+}
+
+/// A plant parameter known only within a box `[lower, upper]` around its nominal value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Uncertainty {
+    /// The parameter path as written, as `plantc inspect` reports parameters
+    /// (`coupling.uniform.stiffness`, `m3.inertia`, `motor.torque_constant`).
+    pub path: String,
+    /// Which value of the chain it is.
+    pub parameter: UncertainParameter,
+    /// The value the model gives, SI.
+    pub nominal: f64,
+    /// Lower end of the box, SI. Invariant: `lower < upper`, `lower ≤ nominal ≤ upper`.
+    pub lower: f64,
+    /// Upper end of the box, SI.
+    pub upper: f64,
+}
+
+impl Uncertainty {
+    /// The [`crate::SourceMap`] path of the `± width` as written: `<path>.uncertainty`.
+    pub fn source_path(&self) -> String {
+        uncertainty_source_path(&self.path)
+    }
+}
+
+/// The [`crate::SourceMap`] path of the `± width` of the parameter at `path`.
+pub fn uncertainty_source_path(path: &str) -> String {
+    format!("{path}.uncertainty")
+}
+
+/// A chain parameter that may be uncertain: the ones the linear closed loop depends on.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UncertainParameter {
+    /// [`Actuator::inertia`].
+    ActuatorInertia,
+    /// [`Actuator::torque_constant`].
+    TorqueConstant,
+    /// The rotor's viscous friction, [`Friction::viscous`] of [`Actuator::friction`].
+    RotorViscous,
+    /// [`Mass::inertia`] of one mass.
+    MassInertia(MassId),
+    /// [`Coupling::stiffness`] of every coupling (`None`: `coupling uniform`) or of one.
+    CouplingStiffness(Option<usize>),
+    /// [`Coupling::damping`] of every coupling (`None`: `coupling uniform`) or of one.
+    CouplingDamping(Option<usize>),
+}
+
+impl UncertainParameter {
+    /// Sets this parameter of `chain` to `value` (every coupling, for a uniform one).
+    pub fn set(&self, chain: &mut Chain, value: f64) {
+        fn couplings(
+            chain: &mut Chain,
+            index: Option<usize>,
+        ) -> impl Iterator<Item = &mut Coupling> {
+            let (skip, take) = index.map_or((0, usize::MAX), |index| (index, 1));
+            chain.couplings.iter_mut().skip(skip).take(take)
+        }
+        match self {
+            UncertainParameter::ActuatorInertia => chain.actuator.inertia = value,
+            UncertainParameter::TorqueConstant => chain.actuator.torque_constant = value,
+            UncertainParameter::RotorViscous => chain.actuator.friction.viscous = value,
+            UncertainParameter::MassInertia(mass) => {
+                if let Some(mass) = chain.masses.get_mut(mass.0) {
+                    mass.inertia = value;
+                }
+            }
+            UncertainParameter::CouplingStiffness(index) => {
+                for coupling in couplings(chain, *index) {
+                    coupling.stiffness = value;
+                }
+            }
+            UncertainParameter::CouplingDamping(index) => {
+                for coupling in couplings(chain, *index) {
+                    coupling.damping = value;
+                }
+            }
+        }
+    }
 }
 
 /// Continuous-to-discrete conversion requested by the model (`discretization = zoh;`).

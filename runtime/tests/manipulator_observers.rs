@@ -27,6 +27,7 @@ fn single_joint(discretization: Discretization) -> Model {
         name: "single-joint".into(),
         sample_time: SAMPLE_TIME,
         discretization,
+        uncertainties: Vec::new(),
         plant: Plant::Manipulator(Manipulator {
             gravity: [0.0, 0.0, -9.81],
             joints: vec![Joint {

@@ -9,10 +9,20 @@
 //! `gain_margin_frequency_rad_s`, `gain_margin_direction`, `phase_margin_deg`,
 //! `crossover_frequency_rad_s`, `sensitivity_peak`, `sensitivity_peak_frequency_rad_s`) and
 //! `step` (`settling_time_2pct_s`, `overshoot_percent`, `final_value`, `horizon_s`, or null).
+//!
+//! `robustness` is a list with one object per controller analysed over the model's
+//! uncertainty box (`docs/THEORY.md` §6.5): `parameters` (each `path`, `nominal`, `lower`,
+//! `upper`, SI), `vertices`, `interior_samples`, `seed`, `unstable_points`,
+//! `stable_everywhere`, `points_below_thresholds`, `unstable_pole` (as in `poles`, or null)
+//! and the worst cases `largest_spectral_radius`, `smallest_gain_margin_db`,
+//! `smallest_phase_margin_deg`, `largest_sensitivity_peak` (margins over the stable points;
+//! null when there are none), each `value` and `point` (`kind` `"vertex"` or `"interior"`,
+//! `index`, `values` in the order of `parameters`).
 
 use std::fmt::Write as _;
 
 use plantc_codegen::loops::report::LoopReport;
+use plantc_codegen::loops::robust::{RobustReport, WorstCase};
 use serde_json::Value;
 
 /// Poles printed in the text report (the slowest; `--json` lists all of them).
@@ -20,6 +30,11 @@ const TEXT_POLES: usize = 12;
 
 /// The reports as the JSON value of `closed_loop`.
 pub fn json(reports: &[&LoopReport]) -> Value {
+    serde_json::to_value(reports).unwrap_or(Value::Null)
+}
+
+/// The reports as the JSON value of `robustness`.
+pub fn robust_json(reports: &[&RobustReport]) -> Value {
     serde_json::to_value(reports).unwrap_or(Value::Null)
 }
 
@@ -90,4 +105,84 @@ pub fn text(reports: &[&LoopReport], out: &mut String) {
             );
         }
     }
+}
+
+/// The text section for the loops over the uncertainty box, `robust`.
+pub fn robust_text(robust: &[&RobustReport], out: &mut String) {
+    for report in robust {
+        let _ = writeln!(
+            out,
+            "\nclosed loop over the uncertainty box ({} vertices and {} interior points, seed {:#x}):",
+            report.vertices, report.interior_samples, report.seed
+        );
+        let width = report
+            .parameters
+            .iter()
+            .map(|range| range.path.len())
+            .max()
+            .unwrap_or(0);
+        for range in &report.parameters {
+            let _ = writeln!(
+                out,
+                "  {:<width$}  nominal {:<12} box [{}, {}] (SI)",
+                range.path,
+                significant(range.nominal),
+                significant(range.lower),
+                significant(range.upper)
+            );
+        }
+        let points = report.vertices + report.interior_samples;
+        if report.stable_everywhere {
+            let _ = writeln!(out, "  stable at all {points} plants");
+        } else {
+            let _ = writeln!(
+                out,
+                "  UNSTABLE at {} of {points} plants",
+                report.unstable_points
+            );
+        }
+        let line = |out: &mut String, what: &str, worst: Option<&WorstCase>, digits: usize| {
+            if let Some(worst) = worst {
+                let _ = writeln!(
+                    out,
+                    "  {what} {:.digits$} at {}",
+                    worst.value,
+                    report.describe_point(&worst.point)
+                );
+            }
+        };
+        line(
+            out,
+            "largest pole modulus",
+            report.largest_spectral_radius.as_ref(),
+            6,
+        );
+        line(
+            out,
+            "smallest gain margin (dB)",
+            report.smallest_gain_margin_db.as_ref(),
+            2,
+        );
+        line(
+            out,
+            "smallest phase margin (°)",
+            report.smallest_phase_margin_deg.as_ref(),
+            1,
+        );
+        line(
+            out,
+            "largest sensitivity peak",
+            report.largest_sensitivity_peak.as_ref(),
+            3,
+        );
+        let _ = writeln!(
+            out,
+            "  {} of the stable plants miss a margin threshold",
+            report.points_below_thresholds
+        );
+    }
+}
+
+fn significant(value: f64) -> String {
+    plantc_dsl::number::format_significant(value + 0.0, 6)
 }

@@ -15,7 +15,9 @@
 //! be generated the key is absent and the generator's diagnostics are printed on stderr.
 //! With them comes `closed_loop`: one analysis per controller of the nominal closed loop
 //! (poles, margins at the actuator input, the predicted step; [`super::closed_loop`] lists
-//! its keys), empty for a model without an analysed controller. The derivation's warnings
+//! its keys), empty for a model without an analysed controller, and `robustness`: the same
+//! loops over the model's uncertainty box (keys also in [`super::closed_loop`]), empty for a
+//! model without uncertainties. The derivation's warnings
 //! (`W06xx`) are printed on stderr, as `check` and `generate` print them.
 
 use std::fmt::Write as _;
@@ -23,6 +25,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use plantc_codegen::loops::report::LoopReport;
+use plantc_codegen::loops::robust::RobustReport;
 use plantc_dsl::{facts, ir};
 use serde_json::{Map, Value, json};
 
@@ -94,6 +97,10 @@ pub fn sections(loaded: &Loaded, derived: Option<&Derived>) -> Map<String, Value
             "closed_loop".into(),
             closed_loop::json(&derived.loops.iter().collect::<Vec<_>>()),
         );
+        report.insert(
+            "robustness".into(),
+            closed_loop::robust_json(&derived.robustness.iter().collect::<Vec<_>>()),
+        );
     }
     report.insert("parameters".into(), json!(facts::parameters(model)));
     report
@@ -105,6 +112,8 @@ pub struct Derived {
     operation_counts: Value,
     /// The closed-loop analyses, one per controller.
     loops: Vec<LoopReport>,
+    /// The same loops over the uncertainty box, one per controller analysed over it.
+    robustness: Vec<RobustReport>,
 }
 
 /// Operation counts of the generated code as JSON rows and the closed-loop analyses, from the
@@ -137,6 +146,7 @@ pub fn derived(loaded: &Loaded) -> Option<Derived> {
             Some(Derived {
                 operation_counts: Value::Array(counts),
                 loops: derivation.loop_reports().into_iter().cloned().collect(),
+                robustness: derivation.robust_reports().into_iter().cloned().collect(),
             })
         }
         Err(diagnostics) => {
@@ -278,6 +288,7 @@ fn text_report(loaded: &Loaded, report: &Map<String, Value>, derived: Option<&De
     }
     if let Some(derived) = derived {
         closed_loop::text(&derived.loops.iter().collect::<Vec<_>>(), &mut out);
+        closed_loop::robust_text(&derived.robustness.iter().collect::<Vec<_>>(), &mut out);
     }
     operation_counts_text(report, &mut out);
     let _ = writeln!(

@@ -43,7 +43,7 @@
 //!   the closed loop multiplies both by `S`.
 
 use nalgebra::{Complex, DMatrix};
-use plantc_dsl::ir::{Chain, PositionEstimator};
+use plantc_dsl::ir::{Chain, PositionEstimator, Uncertainty};
 
 use super::design::{ChainDesign, PidDesign, closed_loop_observer};
 use crate::discretize::{self, ContinuousSystem, DiscreteSystem};
@@ -54,6 +54,7 @@ use crate::loops::interconnect::{
 use crate::loops::margins::{Margins, analysis_grid, margins};
 use crate::loops::poles::{Pole, poles};
 use crate::loops::report::{ChannelMargins, LoopReport, step_prediction};
+use crate::loops::robust::{INTERIOR_SAMPLES, RobustReport, SAMPLE_SEED, analyse_box};
 
 /// Lowest frequency of the analysis grids, rad/s.
 pub const LOWEST_FREQUENCY: f64 = 1e-2;
@@ -452,6 +453,23 @@ impl ChainLoop {
             step,
         })
     }
+}
+
+/// The loop of `design`'s PID — the nominal design, what is generated — around every plant of
+/// the uncertainty box `boxes` of `chain`: its vertices and the seeded interior sample of
+/// [`crate::loops::robust`] (`docs/THEORY.md` §6.5).
+pub fn over_box(
+    chain: &Chain,
+    boxes: &[Uncertainty],
+    design: &ChainDesign,
+) -> Result<RobustReport, InterconnectError> {
+    analyse_box(boxes, INTERIOR_SAMPLES, SAMPLE_SEED, |values| {
+        let mut truth = chain.clone();
+        for (range, value) in boxes.iter().zip(values) {
+            range.parameter.set(&mut truth, *value);
+        }
+        ChainLoop::new(&truth, design)?.report(false)
+    })
 }
 
 /// `L(e^{jωTs})` at the actuator input.

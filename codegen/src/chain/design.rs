@@ -18,11 +18,12 @@ use nalgebra::{DMatrix, DVector};
 use plantc_dsl::ir::{Chain, Friction, Model, ModelObserverMethod, PositionEstimator};
 use plantc_dsl::{Diagnostic, SourceMap, codes};
 
-use super::analysis::ChainLoop;
+use super::analysis::{ChainLoop, over_box};
 use super::{gains, systems};
 use crate::discretize::{self, ContinuousSystem, DiscreteSystem, DiscretizeError, pole_moduli};
-use crate::loops::diagnostics::loop_diagnostics;
+use crate::loops::diagnostics::{loop_diagnostics, robust_diagnostics};
 use crate::loops::report::LoopReport;
+use crate::loops::robust::RobustReport;
 
 /// Source-map path of an observer block (`observer.<name>`, as `plantc_dsl` records it).
 pub fn observer_path(name: &str) -> String {
@@ -140,6 +141,8 @@ pub struct ChainDesign {
     pub pid: Option<PidDesign>,
     /// The nominal closed loop of the PID, analysed (see [`super::analysis`]).
     pub analysis: Option<LoopReport>,
+    /// The same loop over the model's uncertainty box, when it declares one.
+    pub robustness: Option<RobustReport>,
     /// Warnings found on the way.
     pub warnings: Vec<Diagnostic>,
 }
@@ -405,25 +408,23 @@ pub fn design(
         model: model_observer,
         pid,
         analysis: None,
+        robustness: None,
         warnings: Vec::new(),
     };
     if design.pid.is_some() {
         let span = source_map.locate("controller.pid");
+        let internal = |error: crate::loops::interconnect::InterconnectError| {
+            vec![Diagnostic::error(
+                codes::INTERNAL_ERROR,
+                format!("the closed-loop analysis failed: {error}; this is a bug in plantc"),
+                span,
+            )]
+        };
         let report = ChainLoop::new(chain, &design)
             .and_then(|analysed| analysed.report(true))
-            .map_err(|error| {
-                vec![Diagnostic::error(
-                    codes::INTERNAL_ERROR,
-                    format!("the closed-loop analysis failed: {error}; this is a bug in plantc"),
-                    span,
-                )]
-            })?;
-        let found = loop_diagnostics(
-            &report,
-            span,
-            "the PID",
-            "the PID gains or the observer bandwidths",
-        );
+            .map_err(internal)?;
+        let gains = "the PID gains or the observer bandwidths";
+        let found = loop_diagnostics(&report, span, "the PID", gains);
         if found.iter().any(Diagnostic::is_error) {
             let mut diagnostics = found;
             diagnostics.extend(design.warnings);
@@ -431,6 +432,14 @@ pub fn design(
         }
         design.warnings.extend(found);
         design.analysis = Some(report);
+        if let Some(first) = model.uncertainties.first() {
+            let robustness = over_box(chain, &model.uncertainties, &design).map_err(internal)?;
+            let at = source_map.locate(&first.source_path());
+            design
+                .warnings
+                .extend(robust_diagnostics(&robustness, at, "the PID", gains));
+            design.robustness = Some(robustness);
+        }
     }
     Ok(design)
 }

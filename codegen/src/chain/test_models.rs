@@ -90,6 +90,7 @@ pub fn three_inertia_model() -> Model {
         name: "three-inertia".into(),
         sample_time: 1e-3,
         discretization: Discretization::Zoh,
+        uncertainties: Vec::new(),
         plant: Plant::Chain(three_inertia_chain()),
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! In: a [`LoopReport`] and the span of the controller it analyses. Out: an `E0600` error when
 //! the nominal loop is unstable, otherwise one warning per threshold of [`super::report`] the
-//! loop misses (`W0600` gain margin, `W0601` phase margin, `W0602` sensitivity peak).
+//! loop misses (`W0600` gain margin, `W0601` phase margin, `W0602` sensitivity peak); and for
+//! the loop over an uncertainty box, `W0572` or `W0573` at the first uncertainty.
 
 use plantc_dsl::{Diagnostic, Span, codes};
 
@@ -10,6 +11,7 @@ use super::poles::Pole;
 use super::report::{
     GAIN_MARGIN_WARNING_DB, LoopReport, PHASE_MARGIN_WARNING_DEG, SENSITIVITY_PEAK_WARNING,
 };
+use super::robust::RobustReport;
 
 /// `"a 18.786 rad/s oscillation growing at 6.626 1/s (…)"`, a sign alternation at the Nyquist
 /// frequency (negative real `z`) or a real mode.
@@ -154,4 +156,102 @@ pub fn loop_diagnostics(
         );
     }
     out
+}
+
+/// The warnings of the loop over an uncertainty box (see [`super::robust`]), located at `span`
+/// (the first uncertainty): `W0572` when some point of the box is unstable, naming the one
+/// with the largest pole modulus, otherwise `W0573` when some point misses a threshold of
+/// [`super::report`], naming the worst point of each threshold missed.
+pub fn robust_diagnostics(
+    robust: &RobustReport,
+    span: Span,
+    controller: &str,
+    gains: &str,
+) -> Vec<Diagnostic> {
+    let points = robust.vertices + robust.interior_samples;
+    let help = format!(
+        "change {gains} so that the loop holds over the box, or narrow the box; `plantc inspect` prints the worst cases"
+    );
+    if let (true, Some(worst)) = (robust.unstable_points > 0, &robust.largest_spectral_radius) {
+        let mut diagnostic = Diagnostic::warning(
+            codes::ROBUST_UNSTABLE,
+            format!(
+                "{controller}'s loop is unstable at {} of {points} plants of the uncertainty box; the worst is {}",
+                robust.unstable_points,
+                robust.describe_point(&worst.point)
+            ),
+            span,
+        )
+        .with_label("the uncertainty box starts here");
+        if let Some(pole) = &robust.unstable_pole {
+            diagnostic =
+                diagnostic.with_note(format!("there the loop has {}", describe_pole(pole)));
+        }
+        return vec![
+            diagnostic
+                .with_note(
+                    "the generated code uses the nominal values; the box only says how far the real plant may be from them",
+                )
+                .with_help(help),
+        ];
+    }
+    let mut misses = Vec::new();
+    if let Some(worst) = robust
+        .smallest_gain_margin_db
+        .as_ref()
+        .filter(|worst| worst.value < GAIN_MARGIN_WARNING_DB)
+    {
+        misses.push((
+            format!(
+                "gain margin {:.2} dB (below {GAIN_MARGIN_WARNING_DB} dB)",
+                worst.value
+            ),
+            worst,
+        ));
+    }
+    if let Some(worst) = robust
+        .smallest_phase_margin_deg
+        .as_ref()
+        .filter(|worst| worst.value < PHASE_MARGIN_WARNING_DEG)
+    {
+        misses.push((
+            format!(
+                "phase margin {:.1}° (below {PHASE_MARGIN_WARNING_DEG}°)",
+                worst.value
+            ),
+            worst,
+        ));
+    }
+    if let Some(worst) = robust
+        .largest_sensitivity_peak
+        .as_ref()
+        .filter(|worst| worst.value > SENSITIVITY_PEAK_WARNING)
+    {
+        misses.push((
+            format!(
+                "sensitivity peak {:.2} (above {SENSITIVITY_PEAK_WARNING})",
+                worst.value
+            ),
+            worst,
+        ));
+    }
+    if misses.is_empty() {
+        return Vec::new();
+    }
+    let list: Vec<&str> = misses.iter().map(|(what, _)| what.as_str()).collect();
+    let mut diagnostic = Diagnostic::warning(
+        codes::ROBUST_MARGINS,
+        format!(
+            "{controller}'s loop is stable over the uncertainty box but misses the margin thresholds at {} of {points} plants: worst {}",
+            robust.points_below_thresholds,
+            list.join(", ")
+        ),
+        span,
+    )
+    .with_label("the uncertainty box starts here");
+    for (what, worst) in &misses {
+        diagnostic =
+            diagnostic.with_note(format!("{what} at {}", robust.describe_point(&worst.point)));
+    }
+    vec![diagnostic.with_help(help)]
 }

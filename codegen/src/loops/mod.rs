@@ -3,8 +3,8 @@
 //! In: discrete blocks `(Φ, Γ, C, D)` (the ones the generator emits, the discretised plant
 //! and the sensors' sampling) and how their signals are wired. Out: the composed closed loop
 //! ([`interconnect`]), its poles with their continuous-time meaning ([`poles`]), frequency
-//! responses ([`frequency`]) and the stability margins of a loop broken at one point
-//! ([`margins`]).
+//! responses ([`frequency`]), the stability margins of a loop broken at one point
+//! ([`margins`]), and the same loop over a box of uncertain plant parameters ([`robust`]).
 
 pub mod diagnostics;
 pub mod frequency;
@@ -12,3 +12,4 @@ pub mod interconnect;
 pub mod margins;
 pub mod poles;
 pub mod report;
+pub mod robust;

@@ -94,6 +94,9 @@ fn lower_actuator(top: &mut Reader<'_>, context: &mut Context) -> ir::Actuator {
         block_name(node, "actuator", context).map_or_else(|| "motor".to_owned(), |(name, _)| name);
     let mut reader = Reader::new(node, name.clone(), context);
     context.record(&name, node.header_span);
+    reader.uncertain("inertia", ir::UncertainParameter::ActuatorInertia);
+    reader.uncertain("torque_constant", ir::UncertainParameter::TorqueConstant);
+    reader.uncertain("viscous", ir::UncertainParameter::RotorViscous);
     let inertia =
         reader.required_scalar("inertia", expect::ROTARY_INERTIA, Range::Positive, context);
     let torque_constant = reader.required(
@@ -218,6 +221,10 @@ fn lower_masses(top: &mut Reader<'_>, actuator_name: &str, context: &mut Context
         }
         context.record(&name, name_span);
         let mut reader = Reader::new(node, name.clone(), context);
+        reader.uncertain(
+            "inertia",
+            ir::UncertainParameter::MassInertia(ir::MassId(masses.len())),
+        );
         let inertia =
             reader.required_scalar("inertia", expect::ROTARY_INERTIA, Range::Positive, context);
         reader.finish(context);
@@ -260,7 +267,7 @@ fn lower_couplings(
                     );
                     continue;
                 }
-                let coupling = read_coupling(node, "coupling.uniform", context);
+                let coupling = read_coupling(node, "coupling.uniform", None, context);
                 for index in 0..count {
                     context.record(&pair_path(index), node.header_span);
                 }
@@ -329,7 +336,10 @@ fn lower_couplings(
                 first_pair_span.get_or_insert(node.header_span);
                 let path = pair_path(index);
                 context.record(&path, node.header_span);
-                per_pair[index] = Some((read_coupling(node, &path, context), node.header_span));
+                per_pair[index] = Some((
+                    read_coupling(node, &path, Some(index), context),
+                    node.header_span,
+                ));
             }
             _ => context.report(
                 Diagnostic::error(
@@ -386,8 +396,19 @@ fn lower_couplings(
     couplings
 }
 
-fn read_coupling(node: &Node, path: &str, context: &mut Context) -> ir::Coupling {
+/// Reads a coupling block; `index` is the coupling's, `None` for `coupling uniform`.
+fn read_coupling(
+    node: &Node,
+    path: &str,
+    index: Option<usize>,
+    context: &mut Context,
+) -> ir::Coupling {
     let mut reader = Reader::new(node, path, context);
+    reader.uncertain(
+        "stiffness",
+        ir::UncertainParameter::CouplingStiffness(index),
+    );
+    reader.uncertain("damping", ir::UncertainParameter::CouplingDamping(index));
     let stiffness = reader.required_scalar(
         "stiffness",
         expect::ROTARY_STIFFNESS,

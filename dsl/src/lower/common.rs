@@ -40,6 +40,8 @@ pub struct Context {
     /// The chain actuator's torque constant (N·m/A), once read: a torque gain written where
     /// the PID expects a current gain is converted with it in the error's help.
     pub torque_constant: Option<f64>,
+    /// The uncertainty boxes read so far, in source order (see [`super::uncertainty`]).
+    pub uncertainties: Vec<crate::ir::Uncertainty>,
     /// Errors that may only follow from a misspelling, with the key of what they miss.
     knock_on: Vec<(String, Diagnostic)>,
     /// Keys of the names that some error suggested ("did you mean …?").
@@ -191,6 +193,10 @@ pub struct Reader<'n> {
     used_blocks: Vec<bool>,
     asked_properties: Vec<&'static str>,
     asked_blocks: Vec<&'static str>,
+    /// The properties that may carry an uncertainty, with the parameter each one is.
+    uncertain: Vec<(&'static str, crate::ir::UncertainParameter)>,
+    /// Per property: its uncertainty was turned into a box (or reported).
+    uncertainty_read: Vec<bool>,
 }
 
 impl<'n> Reader<'n> {
@@ -221,7 +227,16 @@ impl<'n> Reader<'n> {
             used_blocks: vec![false; node.blocks.len()],
             asked_properties: Vec::new(),
             asked_blocks: Vec::new(),
+            uncertain: Vec::new(),
+            uncertainty_read: vec![false; node.properties.len()],
         }
+    }
+
+    /// Allows the scalar property `name` to carry an uncertainty (`± 20 %`), as the plant
+    /// parameter `parameter` (see [`super::uncertainty`]); call before reading it. Every
+    /// other uncertainty of the block is reported by [`Reader::finish`].
+    pub fn uncertain(&mut self, name: &'static str, parameter: crate::ir::UncertainParameter) {
+        self.uncertain.push((name, parameter));
     }
 
     /// The block being read.
@@ -345,6 +360,20 @@ impl<'n> Reader<'n> {
     ) -> Option<f64> {
         let property = self.property(name)?;
         let path = self.path_of(name);
+        let allowed = self
+            .uncertain
+            .iter()
+            .find(|(allowed, _)| *allowed == name)
+            .map(|(_, parameter)| parameter.clone());
+        if allowed.is_some() {
+            // Allowed here: reported below or not at all (after an error in the value), never
+            // as not allowed by `finish`.
+            for (index, candidate) in self.node.properties.iter().enumerate() {
+                if candidate.name.text == name {
+                    self.uncertainty_read[index] = true;
+                }
+            }
+        }
         let value = scalar_value(
             property,
             &property.value,
@@ -355,6 +384,17 @@ impl<'n> Reader<'n> {
             context,
         )?;
         context.record(&path, property.value_span);
+        if let (Some(uncertainty), Some(parameter)) = (&property.uncertainty, allowed) {
+            super::uncertainty::collect(
+                property,
+                uncertainty,
+                value,
+                expected,
+                range,
+                (path, parameter),
+                context,
+            );
+        }
         Some(value)
     }
 
@@ -634,6 +674,23 @@ impl<'n> Reader<'n> {
     /// list of what the block allows, and then the missing required parts that no misspelt
     /// name accounts for.
     pub fn finish(self, context: &mut Context) {
+        for ((property, used), read) in self
+            .node
+            .properties
+            .iter()
+            .zip(&self.used_properties)
+            .zip(&self.uncertainty_read)
+        {
+            // An unknown property is reported as such; an invalid value already was.
+            if let (Some(uncertainty), true, false, false) = (
+                &property.uncertainty,
+                *used,
+                *read,
+                matches!(property.value, Value::Invalid),
+            ) {
+                context.report(super::uncertainty::not_physical(property, uncertainty));
+            }
+        }
         let header = self.header_text();
         let allowed = Allowed {
             properties: &self.asked_properties,

@@ -12,6 +12,7 @@ pub mod joint;
 pub mod kinematics;
 pub mod manipulator;
 pub mod manipulator_control;
+pub mod uncertainty;
 
 use common::{Context, Range, Reader, unknown_word};
 
@@ -68,12 +69,15 @@ pub fn lower(top: &Node, name: &str, context: &mut Context) -> Option<ir::Model>
         }
     };
     reader.finish(context);
+    let controller = matches!(&plant, ir::Plant::Chain(chain) if chain.pid.is_some());
+    uncertainty::finish(controller, context);
     context.settle();
     let model = ir::Model {
         name: name.to_owned(),
         sample_time,
         discretization,
         plant,
+        uncertainties: std::mem::take(&mut context.uncertainties),
     };
     // Warnings compare values with the sample time; with errors present some values are
     // placeholders, and warnings about them would only mislead.

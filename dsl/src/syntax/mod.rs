@@ -185,6 +185,8 @@ fn rule_description(rule: Rule) -> &'static str {
         Rule::bracket | Rule::bracket_entry => "a list `[...]`",
         Rule::close_bracket => "`]`",
         Rule::arrow => "`=>`",
+        Rule::uncertainty | Rule::plus_minus => "`±`",
+        Rule::percent => "`%`",
         Rule::bracket_unit
         | Rule::standalone_unit
         | Rule::unit
@@ -356,13 +358,41 @@ fn build_item(pair: Pair<'_, Rule>) -> Item {
                 kind: ExprKind::Name(String::new()),
                 span,
             });
-            let binding = Binding { name, value, span };
+            let uncertainty = inner.next().map(build_uncertainty);
+            let binding = Binding {
+                name,
+                value,
+                uncertainty,
+                span,
+            };
             if rule == Rule::let_item {
                 Item::Let(binding)
             } else {
                 Item::Property(binding)
             }
         }
+    }
+}
+
+/// Builds `± width` or `± width %`.
+fn build_uncertainty(pair: Pair<'_, Rule>) -> Uncertainty {
+    let span = span_of(&pair);
+    let mut width = None;
+    let mut percent = false;
+    for child in pair.into_inner() {
+        match child.as_rule() {
+            Rule::expr => width = Some(build_expr(child)),
+            Rule::percent => percent = true,
+            _ => {}
+        }
+    }
+    Uncertainty {
+        width: width.unwrap_or(Expr {
+            kind: ExprKind::Name(String::new()),
+            span,
+        }),
+        percent,
+        span,
     }
 }
 

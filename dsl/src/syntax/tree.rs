@@ -45,7 +45,20 @@ pub struct Binding {
     pub name: Ident,
     /// The value.
     pub value: Expr,
+    /// The `± width` written after the value, if any.
+    pub uncertainty: Option<Uncertainty>,
     /// The whole item, up to and including the `;`.
+    pub span: Span,
+}
+
+/// `± width` or `± width %` after a value (`+-` is the ASCII spelling).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uncertainty {
+    /// The width: a quantity in the value's unit, or a percentage of the value.
+    pub width: Expr,
+    /// True for `± width %`, a width relative to the value.
+    pub percent: bool,
+    /// From the `±` to the end of the width (and its `%`).
     pub span: Span,
 }
 

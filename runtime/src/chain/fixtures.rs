@@ -89,6 +89,7 @@ pub fn three_inertia() -> ir::Model {
         name: "three-inertia".into(),
         sample_time: 1e-3,
         discretization: ir::Discretization::Zoh,
+        uncertainties: Vec::new(),
         plant: ir::Plant::Chain(chain),
     }
 }
@@ -160,6 +161,7 @@ pub fn two_inertia() -> ir::Model {
         name: "two-inertia".into(),
         sample_time: 0.25e-3,
         discretization: ir::Discretization::Zoh,
+        uncertainties: Vec::new(),
         plant: ir::Plant::Chain(chain),
     }
 }

@@ -77,6 +77,7 @@ fn model(name: &str, manipulator: Manipulator) -> Model {
         name: name.to_owned(),
         sample_time: 1e-3,
         discretization: Discretization::Zoh,
+        uncertainties: Vec::new(),
         plant: Plant::Manipulator(manipulator),
     }
 }
