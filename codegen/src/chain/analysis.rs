@@ -54,7 +54,7 @@ use crate::loops::interconnect::{
 use crate::loops::margins::{Margins, analysis_grid, margins};
 use crate::loops::poles::{Pole, poles};
 use crate::loops::report::{ChannelMargins, LoopReport, step_prediction};
-use crate::loops::robust::{INTERIOR_SAMPLES, RobustReport, SAMPLE_SEED, analyse_box};
+use crate::loops::robust::{RobustReport, SAMPLE_SEED, analyse_box};
 
 /// Lowest frequency of the analysis grids, rad/s.
 pub const LOWEST_FREQUENCY: f64 = 1e-2;
@@ -330,12 +330,23 @@ fn wire(
 impl ChainLoop {
     /// Composes the loop of `design`'s PID around the true plant `chain`.
     pub fn new(chain: &Chain, design: &ChainDesign) -> Result<Self, InterconnectError> {
+        Self::compose(chain, design, true)
+    }
+
+    /// [`ChainLoop::new`]; `every_observer` adds the observers the PID does not use to the
+    /// open loop, for [`ChainLoop::estimate_ratios`] (without them the loop gain is the same,
+    /// from fewer states).
+    fn compose(
+        chain: &Chain,
+        design: &ChainDesign,
+        every_observer: bool,
+    ) -> Result<Self, InterconnectError> {
         let pid = design
             .pid
             .as_ref()
             .ok_or_else(|| InterconnectError("the design has no PID".into()))?;
         let closed_wiring = wire(chain, design, pid, true, false)?;
-        let open_wiring = wire(chain, design, pid, false, true)?;
+        let open_wiring = wire(chain, design, pid, false, every_observer)?;
         let estimator = match pid.estimator {
             PositionEstimator::Recursive => "recursive position observer",
             PositionEstimator::Model => "model observer",
@@ -456,19 +467,21 @@ impl ChainLoop {
 }
 
 /// The loop of `design`'s PID — the nominal design, what is generated — around every plant of
-/// the uncertainty box `boxes` of `chain`: its vertices and the seeded interior sample of
-/// [`crate::loops::robust`] (`docs/THEORY.md` §6.5).
+/// the uncertainty box `boxes` of `chain`: its vertices and `samples` interior points of the
+/// seeded sample of [`crate::loops::robust`] (`check` analyses
+/// [`crate::loops::robust::INTERIOR_SAMPLES`]; `docs/THEORY.md` §6.5).
 pub fn over_box(
     chain: &Chain,
     boxes: &[Uncertainty],
     design: &ChainDesign,
+    samples: usize,
 ) -> Result<RobustReport, InterconnectError> {
-    analyse_box(boxes, INTERIOR_SAMPLES, SAMPLE_SEED, |values| {
+    analyse_box(boxes, samples, SAMPLE_SEED, |values| {
         let mut truth = chain.clone();
         for (range, value) in boxes.iter().zip(values) {
             range.parameter.set(&mut truth, *value);
         }
-        ChainLoop::new(&truth, design)?.report(false)
+        ChainLoop::compose(&truth, design, false)?.report(false)
     })
 }
 

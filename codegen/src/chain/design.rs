@@ -23,7 +23,7 @@ use super::{gains, systems};
 use crate::discretize::{self, ContinuousSystem, DiscreteSystem, DiscretizeError, pole_moduli};
 use crate::loops::diagnostics::{loop_diagnostics, robust_diagnostics};
 use crate::loops::report::LoopReport;
-use crate::loops::robust::RobustReport;
+use crate::loops::robust::{INTERIOR_SAMPLES, RobustReport};
 
 /// Source-map path of an observer block (`observer.<name>`, as `plantc_dsl` records it).
 pub fn observer_path(name: &str) -> String {
@@ -433,7 +433,8 @@ pub fn design(
         design.warnings.extend(found);
         design.analysis = Some(report);
         if let Some(first) = model.uncertainties.first() {
-            let robustness = over_box(chain, &model.uncertainties, &design).map_err(internal)?;
+            let robustness = over_box(chain, &model.uncertainties, &design, INTERIOR_SAMPLES)
+                .map_err(internal)?;
             let at = source_map.locate(&first.source_path());
             design
                 .warnings

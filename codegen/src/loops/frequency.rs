@@ -75,53 +75,67 @@ impl FrequencyResponse {
         if n == 0 {
             return result;
         }
-        // M = zI − H, eliminated column by column with the right-hand sides alongside.
-        let mut matrix = self.hessenberg.map(|value| Complex::new(-value, 0.0));
+        // M = zI − H and the right-hand sides, row-major in plain vectors (this is the hot loop
+        // of every margin computation; matrix indexing costs several times the arithmetic in
+        // unoptimised builds), eliminated column by column with the right-hand sides alongside.
+        let hessenberg = self.hessenberg.as_slice();
+        let input = self.input.as_slice();
+        let mut matrix: Vec<Complex<f64>> = (0..n * n)
+            .map(|index| Complex::new(-hessenberg[index / n + (index % n) * n], 0.0))
+            .collect();
         for index in 0..n {
-            matrix[(index, index)] += z;
+            matrix[index * n + index] += z;
         }
-        let mut rhs = self.input.map(|value| Complex::new(value, 0.0));
+        let mut rhs: Vec<Complex<f64>> = (0..n * inputs)
+            .map(|index| Complex::new(input[index / inputs + (index % inputs) * n], 0.0))
+            .collect();
         for column in 0..n.saturating_sub(1) {
             let below = column + 1;
-            if matrix[(below, column)].norm() > matrix[(column, column)].norm() {
-                matrix.swap_rows(column, below);
-                rhs.swap_rows(column, below);
+            if matrix[below * n + column].norm() > matrix[column * n + column].norm() {
+                // Entries left of `column` are never read again.
+                for entry in column..n {
+                    matrix.swap(column * n + entry, below * n + entry);
+                }
+                for entry in 0..inputs {
+                    rhs.swap(column * inputs + entry, below * inputs + entry);
+                }
             }
-            let pivot = matrix[(column, column)];
+            let pivot = matrix[column * n + column];
             if pivot.norm() == 0.0 {
                 continue;
             }
-            let factor = matrix[(below, column)] / pivot;
+            let factor = matrix[below * n + column] / pivot;
             if factor.norm() == 0.0 {
                 continue;
             }
             for entry in column..n {
-                let value = matrix[(column, entry)];
-                matrix[(below, entry)] -= factor * value;
+                let value = matrix[column * n + entry];
+                matrix[below * n + entry] -= factor * value;
             }
-            for input in 0..inputs {
-                let value = rhs[(column, input)];
-                rhs[(below, input)] -= factor * value;
+            for entry in 0..inputs {
+                let value = rhs[column * inputs + entry];
+                rhs[below * inputs + entry] -= factor * value;
             }
         }
         // Back substitution on the upper-triangular M.
         for row in (0..n).rev() {
-            let pivot = matrix[(row, row)];
-            for input in 0..inputs {
-                let mut value = rhs[(row, input)];
+            let pivot = matrix[row * n + row];
+            for entry in 0..inputs {
+                let mut value = rhs[row * inputs + entry];
                 for column in row + 1..n {
-                    value -= matrix[(row, column)] * rhs[(column, input)];
+                    value -= matrix[row * n + column] * rhs[column * inputs + entry];
                 }
-                rhs[(row, input)] = value / pivot;
+                rhs[row * inputs + entry] = value / pivot;
             }
         }
-        for output in 0..outputs {
-            for input in 0..inputs {
-                let mut value = result[(output, input)];
+        let output = self.output.as_slice();
+        for row in 0..outputs {
+            for entry in 0..inputs {
+                let mut value = result[(row, entry)];
                 for state in 0..n {
-                    value += rhs[(state, input)] * self.output[(output, state)];
+                    value += rhs[state * inputs + entry] * output[row + state * outputs];
                 }
-                result[(output, input)] = value;
+                result[(row, entry)] = value;
             }
         }
         result
