@@ -24,19 +24,13 @@
 //! sensors without quantisation or noise whose velocity is the backward difference.
 
 use nalgebra::{Complex, DMatrix, DVector};
-use plantc_codegen::chain::analysis::ChainLoop;
-use plantc_codegen::chain::design::design;
 use plantc_codegen::loops::margins::GainDirection;
-use plantc_dsl::ir::{Chain, Model, Plant};
-use plantc_runtime::chain::controller::ChainController;
-use plantc_runtime::chain::plant::ChainPlant;
-use plantc_runtime::chain::run::{ChainRunOptions, CommandLaw, PeriodView, run_chain};
-use plantc_runtime::chain::simulation::DEFAULT_INTEGRATOR;
-use plantc_runtime::sensors::{SensorModel, VelocityMeasurement};
 use plantc_tests::compare;
 
-/// The current pulse, A (a small fraction of the limits the linearisation ignores).
-const PULSE: f64 = 0.05;
+mod linear_loop;
+
+use linear_loop::{Law, PULSE, analysis, chain_of, linearised, pulse_response_growth, simulate};
+
 /// Every `DECIMATION`-th sample enters the fit, so the Hankel matrix stays small; the fitted
 /// poles are then `z^DECIMATION`.
 const DECIMATION: usize = 4;
@@ -59,95 +53,6 @@ const VISIBLE_ENERGY: f64 = 1e-6;
 /// Agreement required between a fitted mode and the analysis pole it matches: relative
 /// distance in the continuous-time plane, `|s_fit − s| / |s|`.
 const POLE_TOLERANCE: f64 = 1e-4;
-
-fn linearised(source: &str) -> Model {
-    let compiled = plantc_dsl::compile(source);
-    let mut model = compiled.model.expect("the model compiles");
-    let Plant::Chain(chain) = &mut model.plant else {
-        panic!("not a chain")
-    };
-    for friction in [
-        Some(&mut chain.actuator.friction),
-        chain
-            .observers
-            .reaction_torque
-            .as_mut()
-            .map(|rtob| &mut rtob.friction),
-    ]
-    .into_iter()
-    .flatten()
-    {
-        friction.coulomb = 0.0;
-        friction.table = None;
-    }
-    chain.actuator.current_limit = f64::INFINITY;
-    model
-}
-
-fn chain_of(model: &Model) -> &Chain {
-    match &model.plant {
-        Plant::Chain(chain) => chain,
-        Plant::Manipulator(_) => panic!("not a chain"),
-    }
-}
-
-fn analysis(model: &Model) -> ChainLoop {
-    let chain = chain_of(model);
-    let design = design(model, chain, &plantc_dsl::SourceMap::default()).expect("designs");
-    ChainLoop::new(chain, &design).expect("composes")
-}
-
-fn linear_sensors() -> SensorModel {
-    SensorModel {
-        encoder_resolution: None,
-        velocity: VelocityMeasurement::BackwardDifference,
-        current_noise_rms: 0.0,
-    }
-}
-
-/// A command law: reference `step`, the PID's command times `gain` plus `pulse` in the first
-/// period. A `gain` other than 1 scales the loop at the actuator input, where the analysis
-/// breaks it: the current sensor measures the scaled current that flows.
-struct Law {
-    pulse: f64,
-    step: f64,
-    gain: f64,
-}
-
-impl CommandLaw for Law {
-    fn reference(&mut self, _time: f64) -> f64 {
-        self.step
-    }
-    fn command(&mut self, view: &PeriodView<'_>, _reference: f64) -> f64 {
-        let pid = self.gain * view.controller.pid.map_or(0.0, |signals| signals.command);
-        if view.time == 0.0 {
-            pid + self.pulse
-        } else {
-            pid
-        }
-    }
-}
-
-fn simulate(model: &Model, law: &mut Law, periods: usize) -> plantc_runtime::trace::Trace {
-    let chain = chain_of(model);
-    let controller = ChainController::new(model, chain, chain.pid.clone()).expect("controller");
-    let options = ChainRunOptions {
-        sensors: linear_sensors(),
-        seed: 0,
-        integrator: DEFAULT_INTEGRATOR,
-        progress: None,
-    };
-    run_chain(
-        model,
-        chain,
-        ChainPlant::new(chain),
-        controller,
-        law,
-        periods,
-        &options,
-    )
-    .expect("runs")
-}
 
 /// Modes `(z, energy share)` of `signal` by the matrix-pencil method.
 fn matrix_pencil(signal: &[f64]) -> Vec<(Complex<f64>, f64)> {
@@ -220,6 +125,7 @@ fn check_impulse_response(source: &str, seconds: f64) {
     let periods = (seconds / ts).round() as usize;
     let trace = simulate(
         &model,
+        chain_of(&model),
         &mut Law {
             pulse: PULSE,
             step: 0.0,
@@ -297,6 +203,7 @@ fn check_impulse_samples(source: &str, seconds: f64) {
     let periods = (seconds / model.sample_time).round() as usize;
     let trace = simulate(
         &model,
+        chain_of(&model),
         &mut Law {
             pulse: PULSE,
             step: 0.0,
@@ -330,6 +237,7 @@ fn check_step_response(source: &str, seconds: f64) {
     let name = &chain_of(&model).masses[target.0].name;
     let trace = simulate(
         &model,
+        chain_of(&model),
         &mut Law {
             pulse: 0.0,
             step: 1.0,
@@ -392,43 +300,6 @@ fn two_inertia_step_response_is_the_analysed_one() {
     check_step_response(TWO_INERTIA, 1.0);
 }
 
-/// How the runtime loop's response to a current pulse evolves with its command scaled by
-/// `gain`: the growth rate of the command's RMS from the window ending at half the run to the
-/// window ending at its end (1/s, negative when it decays), and the frequency of the
-/// oscillation in the last window, from the first and last of its zero crossings (linearly
-/// interpolated), rad/s.
-fn pulse_response_growth(model: &Model, gain: f64, seconds: f64, window: f64) -> (f64, f64) {
-    let ts = model.sample_time;
-    let periods = (seconds / ts).round() as usize;
-    let trace = simulate(
-        model,
-        &mut Law {
-            pulse: PULSE,
-            step: 0.0,
-            gain,
-        },
-        periods,
-    );
-    let command = trace.column("current_command").expect("command column");
-    let width = (window / ts).round() as usize;
-    let rms = |end: usize| {
-        let values = &command[end - width..end];
-        (values.iter().map(|value| value * value).sum::<f64>() / width as f64).sqrt()
-    };
-    let growth = (rms(periods) / rms(periods / 2)).ln() / ((periods - periods / 2) as f64 * ts);
-    let crossings: Vec<f64> = (periods - width..periods - 1)
-        .filter(|&k| command[k].signum() != command[k + 1].signum())
-        .map(|k| (k as f64 + command[k] / (command[k] - command[k + 1])) * ts)
-        .collect();
-    let frequency = match (crossings.first(), crossings.last()) {
-        (Some(first), Some(last)) if crossings.len() > 2 => {
-            std::f64::consts::PI * (crossings.len() - 1) as f64 / (last - first)
-        }
-        _ => 0.0,
-    };
-    (growth, frequency)
-}
-
 /// Relative step around the analysed critical gain factor at which the runtime loop must be
 /// on either side of stability: the margin is asserted to 0.2 % of the factor. Measured for
 /// three-inertia (critical factor 1.005530, 0.05 dB): the pulse response decays at 9.25e-2 1/s
@@ -454,8 +325,9 @@ fn check_gain_margin(source: &str, seconds: f64, window: f64) {
     let towards_one = if critical > 1.0 { -1.0 } else { 1.0 };
     let stable_gain = critical * (1.0 + towards_one * GAIN_FLIP);
     let unstable_gain = critical * (1.0 - towards_one * GAIN_FLIP);
-    let (decay, _) = pulse_response_growth(&model, stable_gain, seconds, window);
-    let (growth, frequency) = pulse_response_growth(&model, unstable_gain, seconds, window);
+    let (decay, _) = pulse_response_growth(&model, chain_of(&model), stable_gain, seconds, window);
+    let (growth, frequency) =
+        pulse_response_growth(&model, chain_of(&model), unstable_gain, seconds, window);
     let crossover = margins
         .gain_margin_frequency_rad_s
         .expect("a phase crossover");
