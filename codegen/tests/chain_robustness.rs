@@ -119,7 +119,7 @@ fn a_box_with_an_unstable_vertex_is_reported_unstable_at_that_vertex() {
     assert!(
         warning
             .message
-            .contains("vertex 0: coupling.uniform.stiffness = 1.1664 (lower end)"),
+            .contains("vertex 0: coupling.uniform.stiffness = 1.1664 N*m/rad (lower end)"),
         "{}",
         warning.message
     );

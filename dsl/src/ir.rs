@@ -40,6 +40,8 @@ pub struct Uncertainty {
     pub path: String,
     /// Which value of the chain it is.
     pub parameter: UncertainParameter,
+    /// Its SI unit as written in messages (`N*m/rad`, `kg*m^2`).
+    pub unit: String,
     /// The value the model gives, SI.
     pub nominal: f64,
     /// Lower end of the box, SI. Invariant: `lower < upper`, `lower ≤ nominal ≤ upper`.

@@ -11,8 +11,8 @@
 //! `step` (`settling_time_2pct_s`, `overshoot_percent`, `final_value`, `horizon_s`, or null).
 //!
 //! `robustness` is a list with one object per controller analysed over the model's
-//! uncertainty box (`docs/THEORY.md` §6.5): `parameters` (each `path`, `nominal`, `lower`,
-//! `upper`, SI), `vertices`, `interior_samples`, `seed`, `unstable_points`,
+//! uncertainty box (`docs/THEORY.md` §6.5): `parameters` (each `path`, `unit`, `nominal`,
+//! `lower`, `upper`, SI), `vertices`, `interior_samples`, `seed`, `unstable_points`,
 //! `stable_everywhere`, `points_below_thresholds`, `unstable_pole` (as in `poles`, or null)
 //! and the worst cases `largest_spectral_radius`, `smallest_gain_margin_db`,
 //! `smallest_phase_margin_deg`, `largest_sensitivity_peak` (margins over the stable points;
@@ -124,11 +124,12 @@ pub fn robust_text(robust: &[&RobustReport], out: &mut String) {
         for range in &report.parameters {
             let _ = writeln!(
                 out,
-                "  {:<width$}  nominal {:<12} box [{}, {}] (SI)",
+                "  {:<width$}  nominal {} {unit}, box [{}, {}] {unit}",
                 range.path,
                 significant(range.nominal),
                 significant(range.lower),
-                significant(range.upper)
+                significant(range.upper),
+                unit = range.unit
             );
         }
         let points = report.vertices + report.interior_samples;

@@ -460,6 +460,8 @@ mod tests {
             .as_array()
             .expect("closed-loop analyses");
         assert_eq!(loops.len(), 1);
+        // Without uncertainties there is no box to analyse over.
+        assert_eq!(report["robustness"], json!([]));
         assert_eq!(loops[0]["stable"], true);
         let poles = loops[0]["poles"].as_array().expect("poles");
         assert!(
@@ -472,6 +474,47 @@ mod tests {
                 .as_f64()
                 .is_some()
         );
+    }
+
+    #[test]
+    fn a_box_is_reported_with_its_worst_plant_in_json_and_in_text() {
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/three-inertia.plant");
+        let source = std::fs::read_to_string(&shipped).expect("the model");
+        let boxed = source.replace(
+            "stiffness = spring * lever^2;",
+            "stiffness = spring * lever^2 ± 20 %;",
+        );
+        assert_ne!(source, boxed);
+        let directory = tempfile::tempdir().expect("a directory");
+        let path = directory.path().join("boxed.plant");
+        std::fs::write(&path, boxed).expect("written");
+        let loaded = super::super::load::load_as(&path, &path).expect("the model loads");
+        let derived = derived(&loaded);
+        let report = sections(&loaded, derived.as_ref());
+        let robust = &report["robustness"][0];
+        assert_eq!(
+            robust["parameters"][0]["path"],
+            "coupling.uniform.stiffness"
+        );
+        assert_eq!(robust["vertices"], 2);
+        assert_eq!(robust["interior_samples"], 64);
+        for key in [
+            "largest_spectral_radius",
+            "smallest_gain_margin_db",
+            "smallest_phase_margin_deg",
+            "largest_sensitivity_peak",
+        ] {
+            let values = robust[key]["point"]["values"].as_array().expect(key);
+            assert_eq!(values.len(), 1, "{key}");
+        }
+        let text = text_report(&loaded, &report, derived.as_ref());
+        assert!(
+            text.contains(
+                "closed loop over the uncertainty box (2 vertices and 64 interior points"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("largest pole modulus"), "{text}");
     }
 
     #[test]

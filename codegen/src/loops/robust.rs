@@ -99,6 +99,8 @@ pub struct WorstCase {
 pub struct BoxRange {
     /// The parameter path.
     pub path: String,
+    /// Its SI unit.
+    pub unit: String,
     /// Nominal value, SI.
     pub nominal: f64,
     /// Lower end, SI.
@@ -137,8 +139,9 @@ pub struct RobustReport {
 }
 
 impl RobustReport {
-    /// `m3.inertia = 0.00074 (upper end), coupling.uniform.stiffness = 1.2 (lower end)`: the
-    /// values of `point` (SI), each with the end of its range a vertex takes.
+    /// `vertex 2: m3.inertia = 0.00074 kg*m^2 (upper end), coupling.uniform.stiffness = 1.2
+    /// N*m/rad (lower end)`: the values of `point`, each with the end of its range a vertex
+    /// takes.
     pub fn describe_point(&self, point: &BoxPoint) -> String {
         let values: Vec<String> = self
             .parameters
@@ -152,9 +155,10 @@ impl RobustReport {
                     PointKind::Interior => "",
                 };
                 format!(
-                    "{} = {}{end}",
+                    "{} = {} {}{end}",
                     range.path,
-                    plantc_dsl::number::format_significant(*value, 5)
+                    plantc_dsl::number::format_significant(*value, 5),
+                    range.unit
                 )
             })
             .collect();
@@ -238,6 +242,7 @@ pub fn analyse_box<E>(
             .iter()
             .map(|range| BoxRange {
                 path: range.path.clone(),
+                unit: range.unit.clone(),
                 nominal: range.nominal,
                 lower: range.lower,
                 upper: range.upper,
@@ -266,6 +271,7 @@ mod tests {
         Uncertainty {
             path: "m1.inertia".into(),
             parameter: UncertainParameter::MassInertia(MassId(0)),
+            unit: "kg*m^2".into(),
             nominal: 0.5 * (lower + upper),
             lower,
             upper,

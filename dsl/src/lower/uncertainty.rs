@@ -115,6 +115,7 @@ pub fn collect(
     context.uncertainties.push(ir::Uncertainty {
         path,
         parameter,
+        unit: spelling.to_owned(),
         nominal,
         lower,
         upper,
