@@ -8,6 +8,10 @@
 //! (`coupling uniform { ... }`) or per adjacent pair (`coupling motor m1 { ... }`, in either
 //! order), never both. Parameter paths: `<actuator>.inertia`, `<mass>.inertia`,
 //! `coupling.<a>-<b>.stiffness`, `observer.<kind>.<property>`, `controller.pid.<property>`.
+//!
+//! The plant parameters of the linear closed loop (the actuator's inertia, torque constant and
+//! viscous friction, the masses' inertias, the couplings' stiffness and damping) may carry an
+//! uncertainty, `± 20 %`; see [`super::uncertainty`].
 
 use super::common::{Context, Range, Reader, unknown_word};
 use crate::check;
