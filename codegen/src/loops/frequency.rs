@@ -76,8 +76,8 @@ impl FrequencyResponse {
             return result;
         }
         // M = zI − H and the right-hand sides, row-major in plain vectors (this is the hot loop
-        // of every margin computation; matrix indexing costs several times the arithmetic in
-        // unoptimised builds), eliminated column by column with the right-hand sides alongside.
+        // of every margin computation, and plain indexing keeps unoptimised builds usable),
+        // eliminated column by column with the right-hand sides alongside.
         let hessenberg = self.hessenberg.as_slice();
         let input = self.input.as_slice();
         let mut matrix: Vec<Complex<f64>> = (0..n * n)

@@ -23,8 +23,9 @@ use crate::ir;
 use crate::units::Expected;
 
 /// Most uncertain parameters of one model. The analysis visits every vertex of the box, `2ⁿ`
-/// of them, each a full closed-loop analysis (a few milliseconds for the shipped chains); 8
-/// parameters are 256 vertices, which keeps `plantc check` within about a second.
+/// of them, each a full closed-loop analysis, and `check`, `inspect` and `generate` all run
+/// it: 8 parameters are 256 vertices and 64 interior points, 320 analyses, five times the 66
+/// of a single uncertain parameter.
 pub const MAX_UNCERTAIN_PARAMETERS: usize = 8;
 
 /// The parameters [`Context::uncertainties`] may hold, in words, for the help lines.
