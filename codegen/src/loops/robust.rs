@@ -9,8 +9,10 @@
 //! The points: every vertex of the box (`2ⁿ` for `n` parameters; vertex `m` takes the upper
 //! end of parameter `i` when bit `i` of `m` is set, so vertex 0 is all lower ends), then
 //! [`INTERIOR_SAMPLES`] interior points drawn uniformly and independently in every parameter
-//! from a ChaCha8 stream seeded with [`SAMPLE_SEED`], so every run and every machine analyses
-//! the same points. Vertices alone miss a loss of stability inside the box (a margin is not a
+//! from a SplitMix64 stream (Steele, Lea & Flood, "Fast splittable pseudorandom number
+//! generators", OOPSLA 2014) seeded with [`SAMPLE_SEED`], so every run and every machine
+//! analyses the same points; integer arithmetic only, and no dependency for the crates that
+//! build firmware through the generator. Vertices alone miss a loss of stability inside the box (a margin is not a
 //! monotonic function of a stiffness when a mode moves past a crossover); the sample catches
 //! the common cases of that without the cost of a grid.
 //!
@@ -18,8 +20,6 @@
 //! and is counted and named by its largest pole modulus instead.
 
 use plantc_dsl::ir::Uncertainty;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::poles::Pole;
@@ -71,18 +71,36 @@ pub fn box_points(boxes: &[Uncertainty], samples: usize, seed: u64) -> Vec<BoxPo
                 .collect(),
         })
         .collect();
-    let mut random = ChaCha8Rng::seed_from_u64(seed);
+    let mut random = SplitMix64(seed);
     points.extend((0..samples).map(|index| {
         BoxPoint {
             kind: PointKind::Interior,
             index,
             values: boxes
                 .iter()
-                .map(|range| range.lower + (range.upper - range.lower) * random.random::<f64>())
+                .map(|range| range.lower + (range.upper - range.lower) * random.unit())
                 .collect(),
         }
     }));
     points
+}
+
+/// The SplitMix64 generator of the module docs.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut mixed = self.0;
+        mixed = (mixed ^ (mixed >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        mixed = (mixed ^ (mixed >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        mixed ^ (mixed >> 31)
+    }
+
+    /// Uniform in `[0, 1)`: the top 53 bits as a fraction.
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
 }
 
 /// An extreme value over the box and where it occurs.
@@ -296,5 +314,15 @@ mod tests {
         // Deterministic for one seed, different for another.
         assert_eq!(points, box_points(&boxes, 5, SAMPLE_SEED));
         assert_ne!(points[4..], box_points(&boxes, 5, SAMPLE_SEED + 1)[4..]);
+    }
+
+    #[test]
+    fn the_generator_is_splitmix64() {
+        // The first outputs for seed 0 of the reference implementation (Vigna's splitmix64.c).
+        let mut random = SplitMix64(0);
+        assert_eq!(random.next(), 0xe220_a839_7b1d_cdaf);
+        assert_eq!(random.next(), 0x6e78_9e6a_a1b9_65f4);
+        let unit = SplitMix64(SAMPLE_SEED).unit();
+        assert!((0.0..1.0).contains(&unit));
     }
 }
