@@ -27,9 +27,9 @@ use nalgebra::{Complex, DMatrix, DVector};
 use plantc_codegen::loops::margins::GainDirection;
 use plantc_tests::compare;
 
-mod linear_loop;
-
-use linear_loop::{Law, PULSE, analysis, chain_of, linearised, pulse_response_growth, simulate};
+use crate::linear_loop::{
+    Law, PULSE, analysis, chain_of, linearised, pulse_response_growth, simulate,
+};
 
 /// Every `DECIMATION`-th sample enters the fit, so the Hankel matrix stays small; the fitted
 /// poles are then `z^DECIMATION`.

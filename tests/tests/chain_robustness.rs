@@ -11,9 +11,7 @@ use plantc_codegen::chain::design::design;
 use plantc_codegen::loops::robust::{PointKind, RobustReport, WorstCase};
 use plantc_dsl::ir::{Chain, Model};
 
-mod linear_loop;
-
-use linear_loop::{analysis, chain_of, linearised, pulse_response_growth};
+use crate::linear_loop::{analysis, chain_of, linearised, pulse_response_growth};
 
 /// The three-inertia chain and its sensorless PID (written out, so that the test does not move
 /// with the shipped model's tuning), its coupling stiffness known to ± 20 %.

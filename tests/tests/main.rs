@@ -11,11 +11,13 @@ mod manipulator_control_driver;
 
 mod chain_lockstep;
 mod chain_loop_analysis;
+mod chain_robustness;
 mod chain_single_precision;
 mod chain_variants;
 mod controller_faults;
 mod firmware_grade;
 mod generated_crate;
+mod linear_loop;
 mod manipulator_control_force;
 mod manipulator_control_lockstep;
 mod manipulator_differential;
