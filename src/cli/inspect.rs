@@ -19,7 +19,9 @@
 //! be generated the key is absent and the generator's diagnostics are printed on stderr.
 //! With them comes `closed_loop`: one analysis per controller of the nominal closed loop
 //! (poles, margins at the actuator input, the predicted step; [`super::closed_loop`] lists
-//! its keys), empty for a model without an analysed controller. The derivation's warnings
+//! its keys), empty for a model without an analysed controller, and `robustness`: the same
+//! loops over the model's uncertainty box (keys also in [`super::closed_loop`]), empty for a
+//! model without uncertainties. The derivation's warnings
 //! (`W06xx`) are printed on stderr, as `check` and `generate` print them.
 
 use std::fmt::Write as _;
@@ -27,6 +29,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use plantc_codegen::loops::report::LoopReport;
+use plantc_codegen::loops::robust::RobustReport;
 use plantc_dsl::{facts, ir};
 use serde_json::{Map, Value, json};
 
@@ -98,6 +101,10 @@ pub fn sections(loaded: &Loaded, derived: Option<&Derived>) -> Map<String, Value
             "closed_loop".into(),
             closed_loop::json(&derived.loops.iter().collect::<Vec<_>>()),
         );
+        report.insert(
+            "robustness".into(),
+            closed_loop::robust_json(&derived.robustness.iter().collect::<Vec<_>>()),
+        );
     }
     report.insert("parameters".into(), json!(facts::parameters(model)));
     report
@@ -109,6 +116,8 @@ pub struct Derived {
     operation_counts: Value,
     /// The closed-loop analyses, one per controller.
     loops: Vec<LoopReport>,
+    /// The same loops over the uncertainty box, one per controller analysed over it.
+    robustness: Vec<RobustReport>,
 }
 
 /// Operation counts of the generated code as JSON rows and the closed-loop analyses, from the
@@ -141,6 +150,7 @@ pub fn derived(loaded: &Loaded) -> Option<Derived> {
             Some(Derived {
                 operation_counts: Value::Array(counts),
                 loops: derivation.loop_reports().into_iter().cloned().collect(),
+                robustness: derivation.robust_reports().into_iter().cloned().collect(),
             })
         }
         Err(diagnostics) => {
@@ -340,6 +350,7 @@ fn text_report(loaded: &Loaded, report: &Map<String, Value>, derived: Option<&De
     }
     if let Some(derived) = derived {
         closed_loop::text(&derived.loops.iter().collect::<Vec<_>>(), &mut out);
+        closed_loop::robust_text(&derived.robustness.iter().collect::<Vec<_>>(), &mut out);
     }
     operation_counts_text(report, &mut out);
     let _ = writeln!(
@@ -514,6 +525,8 @@ mod tests {
             .as_array()
             .expect("closed-loop analyses");
         assert_eq!(loops.len(), 1);
+        // Without uncertainties there is no box to analyse over.
+        assert_eq!(report["robustness"], json!([]));
         assert_eq!(loops[0]["stable"], true);
         let poles = loops[0]["poles"].as_array().expect("poles");
         assert!(
@@ -560,6 +573,47 @@ mod tests {
         let shipped = report("three-inertia.plant");
         assert_eq!(shipped["pid_gains"]["derived"], false);
         assert_eq!(shipped["pid_gains"]["kp_a_per_rad"], 0.15);
+    }
+
+    #[test]
+    fn a_box_is_reported_with_its_worst_plant_in_json_and_in_text() {
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/three-inertia.plant");
+        let source = std::fs::read_to_string(&shipped).expect("the model");
+        let boxed = source.replace(
+            "stiffness = spring * lever^2;",
+            "stiffness = spring * lever^2 ± 20 %;",
+        );
+        assert_ne!(source, boxed);
+        let directory = tempfile::tempdir().expect("a directory");
+        let path = directory.path().join("boxed.plant");
+        std::fs::write(&path, boxed).expect("written");
+        let loaded = super::super::load::load_as(&path, &path).expect("the model loads");
+        let derived = derived(&loaded);
+        let report = sections(&loaded, derived.as_ref());
+        let robust = &report["robustness"][0];
+        assert_eq!(
+            robust["parameters"][0]["path"],
+            "coupling.uniform.stiffness"
+        );
+        assert_eq!(robust["vertices"], 2);
+        assert_eq!(robust["interior_samples"], 64);
+        for key in [
+            "largest_spectral_radius",
+            "smallest_gain_margin_db",
+            "smallest_phase_margin_deg",
+            "largest_sensitivity_peak",
+        ] {
+            let values = robust[key]["point"]["values"].as_array().expect(key);
+            assert_eq!(values.len(), 1, "{key}");
+        }
+        let text = text_report(&loaded, &report, derived.as_ref());
+        assert!(
+            text.contains(
+                "closed loop over the uncertainty box (2 vertices and 64 interior points"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("largest pole modulus"), "{text}");
     }
 
     #[test]
