@@ -510,3 +510,29 @@ fn recursive_coriolis_matrix_equals_the_differentiated_definition() {
         }
     }
 }
+
+/// `tool_kinematics` is `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` in one DAG:
+/// the same numbers bit for bit (the same expressions), in that order.
+#[test]
+fn tool_kinematics_is_the_pose_jacobian_and_rate_in_one_dag() {
+    for (name, manipulator) in all_arms() {
+        let arm = PreparedArm::new(&manipulator);
+        let dof = arm.dof();
+        let mut random = Random(0x0F05_ED00);
+        for _ in 0..10 {
+            let q = random.vector(dof, 3.0);
+            let qd = random.vector(dof, 2.0);
+            let fused = run(&arm, DynamicsFunction::ToolKinematics, &q, &qd, &[]);
+            let separate: Vec<f64> = [
+                DynamicsFunction::ToolPose,
+                DynamicsFunction::ToolJacobian,
+                DynamicsFunction::ToolJacobianDotQd,
+            ]
+            .into_iter()
+            .flat_map(|function| run(&arm, function, &q, &qd, &[]))
+            .collect();
+            let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fused), bits(&separate), "{name} at q = {q:?}");
+        }
+    }
+}

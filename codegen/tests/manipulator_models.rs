@@ -292,6 +292,44 @@ fn operation_counts_grow_gently_with_the_number_of_joints() {
     }
 }
 
+/// The generated `Controller` calls `tool_kinematics` once instead of `tool_pose`,
+/// `tool_jacobian` and `tool_jacobian_dot_qd`: one DAG computes each joint's sine and cosine
+/// once (as the pose alone does) and shares the base-frame rotations, so it costs less than
+/// the three together and at least as much as the dearest of them.
+#[test]
+fn fused_tool_kinematics_costs_less_than_the_three_functions() {
+    for (name, arm) in manipulator_models() {
+        let counts = operation_counts(&arm);
+        let count = |wanted: &str| {
+            counts
+                .iter()
+                .find(|(function, _)| *function == wanted)
+                .map(|(_, count)| *count)
+                .unwrap_or_else(|| panic!("{name}: {wanted} is not counted"))
+        };
+        let separate = ["tool_pose", "tool_jacobian", "tool_jacobian_dot_qd"].map(count);
+        let fused = count("tool_kinematics");
+        let (separate_flops, separate_trigonometry) =
+            separate
+                .iter()
+                .fold((0, 0), |(flops, trigonometry), count| {
+                    (flops + count.flops(), trigonometry + count.sines_cosines)
+                });
+        println!(
+            "{name}: tool_pose + tool_jacobian + tool_jacobian_dot_qd {separate_flops} flops \
+             ({separate_trigonometry} sin/cos), tool_kinematics {} ({})",
+            fused.flops(),
+            fused.sines_cosines
+        );
+        assert!(fused.flops() < separate_flops, "{name}");
+        assert!(
+            separate.iter().all(|count| fused.flops() >= count.flops()),
+            "{name}"
+        );
+        assert_eq!(fused.sines_cosines, separate[0].sines_cosines, "{name}");
+    }
+}
+
 #[test]
 fn derivation_of_every_function_is_fast() {
     let mut arms: Vec<(String, Manipulator)> = manipulator_models();

@@ -298,6 +298,25 @@ macro_rules! model_cases {
                 |b| (),
                 |s| |arm: &Arm| arm.tool_jacobian_dot_qd(&s[0], &s[1])
             ));
+            // The three above in one pass (what the generated `Controller` calls); the
+            // runtime likewise computes the link frames once for all three.
+            cases.push(case!(
+                name,
+                states,
+                arm,
+                tool_kinematics,
+                scalar_only,
+                |s| (&s[0], &s[1]),
+                |b| (),
+                |s| |arm: &Arm| {
+                    let frames = arm.link_frames(&s[0]);
+                    (
+                        arm.tool_pose_from_frames(&frames),
+                        arm.tool_jacobian_from_frames(&frames),
+                        arm.tool_jacobian_dot_qd_from_frames(&frames, &s[1]),
+                    )
+                }
+            ));
         }
     };
 }

@@ -10,7 +10,8 @@
 //! Properties checked on the generated code alone: `M` symmetric positive definite,
 //! `Ṁ − 2C` skew-symmetric and the Euler–Lagrange residual
 //! `d/dt(M q̇) − ½ q̇ᵀ(∂M/∂q)q̇ + g − τ(q, q̇, q̈)` zero, with `Ṁ` and `∂M/∂q` by central
-//! differences of the generated `mass_matrix`.
+//! differences of the generated `mass_matrix`; and the fused `tool_kinematics` is
+//! `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` bit for bit.
 
 use nalgebra::{DMatrix, DVector};
 use plantc_dsl::ir::{Manipulator, Plant};
@@ -173,6 +174,46 @@ macro_rules! manipulator_differential_tests {
                     check_close(&rows(&rotation), &reference_rotation, tolerance, "tool_pose rotation")?;
                     check_close(&rows(&generated::tool_jacobian(&q)), &row_major(&arm.tool_jacobian(&q)), tolerance, "tool_jacobian")?;
                     check_close(&generated::tool_jacobian_dot_qd(&q, &qd), arm.tool_jacobian_dot_qd(&q, &qd).as_slice(), tolerance, "tool_jacobian_dot_qd")?;
+                    let fused = generated::tool_kinematics(&q, &qd);
+                    check_close(&fused.position, reference_position.as_slice(), tolerance, "tool_kinematics position")?;
+                    check_close(&rows(&fused.rotation), &reference_rotation, tolerance, "tool_kinematics rotation")?;
+                    check_close(&rows(&fused.jacobian), &row_major(&arm.tool_jacobian(&q)), tolerance, "tool_kinematics jacobian")?;
+                    check_close(&fused.jacobian_dot_qd, arm.tool_jacobian_dot_qd(&q, &qd).as_slice(), tolerance, "tool_kinematics jacobian_dot_qd")?;
+                }
+
+                /// The fused pass returns what the three separate functions return, bit for
+                /// bit, in both precisions (the same expressions, evaluated once).
+                #[test]
+                fn tool_kinematics_is_the_separate_functions_bit_for_bit(
+                    q in joint_vector(40.0), qd in joint_vector(3.0)
+                ) {
+                    let fused = generated::tool_kinematics(&q, &qd);
+                    let (position, rotation) = generated::tool_pose(&q);
+                    let separate = generated::ToolKinematics {
+                        position,
+                        rotation,
+                        jacobian: generated::tool_jacobian(&q),
+                        jacobian_dot_qd: generated::tool_jacobian_dot_qd(&q, &qd),
+                    };
+                    let bits = |k: &generated::ToolKinematics| -> Vec<u64> {
+                        k.position.iter().chain(k.rotation.iter().flatten()).chain(k.jacobian.iter().flatten())
+                            .chain(&k.jacobian_dot_qd).map(|v| v.to_bits()).collect()
+                    };
+                    prop_assert_eq!(bits(&fused), bits(&separate));
+                    let (q32, qd32) = (to_f32(&q), to_f32(&qd));
+                    let fused32 = generated_f32::tool_kinematics(&q32, &qd32);
+                    let (position32, rotation32) = generated_f32::tool_pose(&q32);
+                    let separate32 = generated_f32::ToolKinematics {
+                        position: position32,
+                        rotation: rotation32,
+                        jacobian: generated_f32::tool_jacobian(&q32),
+                        jacobian_dot_qd: generated_f32::tool_jacobian_dot_qd(&q32, &qd32),
+                    };
+                    let bits32 = |k: &generated_f32::ToolKinematics| -> Vec<u32> {
+                        k.position.iter().chain(k.rotation.iter().flatten()).chain(k.jacobian.iter().flatten())
+                            .chain(&k.jacobian_dot_qd).map(|v| v.to_bits()).collect()
+                    };
+                    prop_assert_eq!(bits32(&fused32), bits32(&separate32));
                 }
 
                 #[test]

@@ -18,7 +18,11 @@
 //!   `RNEA(q, q̇, 0) − g` and saves the gravity terms;
 //! - `interactive_torque_i = Σ_{j≠i} M_ij q̈_j + (C q̇)_i + g_i`, computed as
 //!   `RNEA_i` without rotor inertia minus `M_ii^links q̈_i` (the rotor term is diagonal, so it
-//!   belongs to the excluded self-inertia term either way).
+//!   belongs to the excluded self-inertia term either way);
+//! - `tool_kinematics` is `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` built into
+//!   one arena: hash-consing then shares their joint sines and cosines and the base-frame
+//!   rotation chain, and every output is the same expression (so the same number, bit for
+//!   bit) as in the separate function.
 
 use super::composite_rigid_body::{RotorInertia, mass_matrix};
 use super::coriolis::christoffel_coriolis_matrix;
@@ -52,11 +56,13 @@ pub enum DynamicsFunction {
     ToolJacobian,
     /// `tool_jacobian_dot_qd(q, qd) -> [_; 6]`.
     ToolJacobianDotQd,
+    /// `tool_kinematics(q, qd) -> ToolKinematics`: the three above in one pass.
+    ToolKinematics,
 }
 
 impl DynamicsFunction {
     /// Every function, in the order they are emitted.
-    pub const ALL: [DynamicsFunction; 9] = [
+    pub const ALL: [DynamicsFunction; 10] = [
         DynamicsFunction::MassMatrix,
         DynamicsFunction::CoriolisMatrix,
         DynamicsFunction::CoriolisTorque,
@@ -66,6 +72,7 @@ impl DynamicsFunction {
         DynamicsFunction::ToolPose,
         DynamicsFunction::ToolJacobian,
         DynamicsFunction::ToolJacobianDotQd,
+        DynamicsFunction::ToolKinematics,
     ];
 
     /// The generated function's name.
@@ -80,6 +87,7 @@ impl DynamicsFunction {
             DynamicsFunction::ToolPose => "tool_pose",
             DynamicsFunction::ToolJacobian => "tool_jacobian",
             DynamicsFunction::ToolJacobianDotQd => "tool_jacobian_dot_qd",
+            DynamicsFunction::ToolKinematics => "tool_kinematics",
         }
     }
 
@@ -92,7 +100,8 @@ impl DynamicsFunction {
             | DynamicsFunction::ToolJacobian => 1,
             DynamicsFunction::CoriolisMatrix
             | DynamicsFunction::CoriolisTorque
-            | DynamicsFunction::ToolJacobianDotQd => 2,
+            | DynamicsFunction::ToolJacobianDotQd
+            | DynamicsFunction::ToolKinematics => 2,
             DynamicsFunction::InverseDynamics | DynamicsFunction::InteractiveTorque => 3,
         }
     }
@@ -134,7 +143,8 @@ pub fn derive_coriolis(arm: &PreparedArm, method: CoriolisMethod) -> SymbolicFun
 ///
 /// Output layout: matrices row-major (`DOF × DOF`); the tool pose as the 3 position entries
 /// then the 9 rotation entries row-major; the Jacobian row-major over its 6 rows
-/// (`vx vy vz wx wy wz`) and `DOF` columns; vectors in joint order.
+/// (`vx vy vz wx wy wz`) and `DOF` columns; vectors in joint order; `tool_kinematics` as the
+/// pose's 12, the Jacobian's `6 · DOF` and `J̇ q̇`'s 6 entries, in this order.
 #[derive(Debug, Clone)]
 pub struct SymbolicFunction {
     /// Which function.
@@ -224,23 +234,35 @@ pub fn derive(arm: &PreparedArm, function: DynamicsFunction) -> SymbolicFunction
                 })
                 .collect()
         }
-        DynamicsFunction::ToolPose => {
-            let transforms = joint_transforms(&mut arena, arm);
-            let poses = link_poses(&mut arena, &transforms);
-            let (origin, rotation) = tool_pose(&mut arena, arm, &poses);
-            origin.into_iter().chain(rotation.concat()).collect()
-        }
-        DynamicsFunction::ToolJacobian => {
-            let columns = tool_jacobian(&mut arena, arm);
-            (0..6)
-                .flat_map(|row| columns.iter().map(move |column| column[row]))
-                .collect()
-        }
+        DynamicsFunction::ToolPose => pose_outputs(&mut arena, arm),
+        DynamicsFunction::ToolJacobian => jacobian_outputs(&mut arena, arm),
         DynamicsFunction::ToolJacobianDotQd => tool_jacobian_dot_qd(&mut arena, arm).to_vec(),
+        DynamicsFunction::ToolKinematics => {
+            let mut outputs = pose_outputs(&mut arena, arm);
+            outputs.extend(jacobian_outputs(&mut arena, arm));
+            outputs.extend(tool_jacobian_dot_qd(&mut arena, arm));
+            outputs
+        }
     };
     SymbolicFunction {
         function,
         arena,
         outputs,
     }
+}
+
+/// The tool pose as `tool_pose` returns it: position, then rotation row-major.
+fn pose_outputs(arena: &mut Arena, arm: &PreparedArm) -> Vec<ExprId> {
+    let transforms = joint_transforms(arena, arm);
+    let poses = link_poses(arena, &transforms);
+    let (origin, rotation) = tool_pose(arena, arm, &poses);
+    origin.into_iter().chain(rotation.concat()).collect()
+}
+
+/// The tool Jacobian row-major, as `tool_jacobian` returns it.
+fn jacobian_outputs(arena: &mut Arena, arm: &PreparedArm) -> Vec<ExprId> {
+    let columns = tool_jacobian(arena, arm);
+    (0..6)
+        .flat_map(|row| columns.iter().map(move |column| column[row]))
+        .collect()
 }

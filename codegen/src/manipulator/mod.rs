@@ -11,8 +11,8 @@
 //!
 //! Out: `pub const SAMPLE_TIME`, `pub const DOF`, `mass_matrix`, `coriolis_matrix`, `coriolis_torque`,
 //! `gravity_torque`, `friction_torque`, `inverse_dynamics`, `interactive_torque`, `tool_pose`,
-//! `tool_jacobian`, `tool_jacobian_dot_qd` (names and signatures from the generated dynamics
-//! API), in `f64` or `f32`; with [`EmitOptions::batch`] also `LANES` and the
+//! `tool_jacobian`, `tool_jacobian_dot_qd`, and `tool_kinematics` (+ `ToolKinematics`: the last
+//! three in one pass) (names and signatures from the generated dynamics API), in `f64` or `f32`; with [`EmitOptions::batch`] also `LANES` and the
 //! [`batch::BATCH_FUNCTIONS`]' `*_batch` variants; when the model asks for them, `DisturbanceObserver`,
 //! `TorqueEstimator` (+ `TorqueEstimate`) and `AccelerationController` (+ `JointMeasurement`,
 //! `JointReference`, `JointControlOutput`). Each function body is allocation-free, loop-free (except the
@@ -184,6 +184,7 @@ fn emit_derived(
         TokenStream::new()
     };
     let friction = emit_friction(arm, float);
+    let tool_kinematics = tool_kinematics_struct(float);
     let support = if needs_sin_cos {
         trigonometry::sin_cos_support(float)
     } else {
@@ -193,6 +194,7 @@ fn emit_derived(
         /// Number of joints (the length of every `q`, `qd`, `qdd` argument).
         pub const DOF: usize = #dof;
         #(#functions)*
+        #tool_kinematics
         #lanes
         #batch_functions
         #friction
@@ -256,25 +258,38 @@ fn emit_function(derived: &SymbolicFunction, float: Float, evaluation: Evaluatio
     let (return_type, result) = match function {
         DynamicsFunction::MassMatrix | DynamicsFunction::CoriolisMatrix => {
             let size = (dof as f64).sqrt().round() as usize;
-            let rows = outputs.chunks(size.max(1)).map(|row| quote!([#(#row),*]));
-            (quote!([[#element; DOF]; DOF]), quote!([#(#rows),*]))
+            (quote!([[#element; DOF]; DOF]), matrix(outputs, size))
         }
         DynamicsFunction::ToolPose => {
-            let position = &outputs[..3];
-            let rows = outputs[3..].chunks(3).map(|row| quote!([#(#row),*]));
+            let (position, rotation) = (&outputs[..3], matrix(&outputs[3..], 3));
             (
                 quote!(([#element; 3], [[#element; 3]; 3])),
-                quote!(([#(#position),*], [#(#rows),*])),
+                quote!(([#(#position),*], #rotation)),
             )
         }
-        DynamicsFunction::ToolJacobian => {
-            let columns = outputs.len() / 6;
-            let rows = outputs
-                .chunks(columns.max(1))
-                .map(|row| quote!([#(#row),*]));
-            (quote!([[#element; DOF]; 6]), quote!([#(#rows),*]))
-        }
+        DynamicsFunction::ToolJacobian => (
+            quote!([[#element; DOF]; 6]),
+            matrix(outputs, outputs.len() / 6),
+        ),
         DynamicsFunction::ToolJacobianDotQd => (quote!([#element; 6]), quote!([#(#outputs),*])),
+        DynamicsFunction::ToolKinematics => {
+            // Pose (12 entries), Jacobian (6 rows of DOF), J̇ q̇ (6): `functions::derive`'s order.
+            let (pose, rest) = outputs.split_at(12);
+            let (jacobian, jacobian_dot_qd) = rest.split_at(rest.len() - 6);
+            let (position, rotation) = (&pose[..3], matrix(&pose[3..], 3));
+            let jacobian = matrix(jacobian, jacobian.len() / 6);
+            (
+                quote!(ToolKinematics),
+                quote! {
+                    ToolKinematics {
+                        position: [#(#position),*],
+                        rotation: #rotation,
+                        jacobian: #jacobian,
+                        jacobian_dot_qd: [#(#jacobian_dot_qd),*],
+                    }
+                },
+            )
+        }
         DynamicsFunction::CoriolisTorque
         | DynamicsFunction::GravityTorque
         | DynamicsFunction::InverseDynamics
@@ -309,6 +324,35 @@ fn emit_function(derived: &SymbolicFunction, float: Float, evaluation: Evaluatio
             #unused
             #wrapped
             #body
+        }
+    }
+}
+
+/// `entries` (row-major) as a nested array literal of rows of `width`.
+fn matrix(entries: &[TokenStream], width: usize) -> TokenStream {
+    let rows = entries.chunks(width.max(1)).map(|row| quote!([#(#row),*]));
+    quote!([#(#rows),*])
+}
+
+/// The documented result type of `tool_kinematics`.
+fn tool_kinematics_struct(float: Float) -> TokenStream {
+    let float = float_type(float);
+    quote! {
+        /// The tool's pose, Jacobian and `J̇ q̇` at one state, from one `tool_kinematics` pass;
+        /// each field is what the separate function returns, bit for bit. Base frame throughout.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct ToolKinematics {
+            /// Tool frame origin, m: the first result of `tool_pose`.
+            pub position: [#float; 3],
+            /// Tool frame rotation, row-major, `p_base = rotation · p_tool + position`: the
+            /// second result of `tool_pose`.
+            pub rotation: [[#float; 3]; 3],
+            /// Geometric Jacobian of the tool origin, rows `vx vy vz` (m/s per joint unit) then
+            /// `wx wy wz` (rad/s per joint unit): `tool_jacobian`.
+            pub jacobian: [[#float; DOF]; 6],
+            /// `J̇(q, q̇) q̇`: the tool origin's linear (m/s²) and angular (rad/s²) acceleration
+            /// at `q̈ = 0`, rows as in `jacobian`: `tool_jacobian_dot_qd`.
+            pub jacobian_dot_qd: [#float; 6],
         }
     }
 }
@@ -364,6 +408,11 @@ fn function_doc(function: DynamicsFunction) -> Vec<String> {
         DynamicsFunction::ToolJacobianDotQd => &[
             "`J̇(q, q̇) q̇` of the tool Jacobian: the tool origin's linear (m/s²) and angular",
             "(rad/s²) acceleration at `q̈ = 0`, base frame, rows as in `tool_jacobian`.",
+        ],
+        DynamicsFunction::ToolKinematics => &[
+            "`tool_pose(q)`, `tool_jacobian(q)` and `tool_jacobian_dot_qd(q, qd)` in one pass",
+            "that computes their shared sines, cosines and link rotations once (units and",
+            "layouts as there, see `ToolKinematics`). `q` in rad (m), `qd` in rad/s (m/s).",
         ],
     };
     text.iter().map(|line| format!(" {line}")).collect()

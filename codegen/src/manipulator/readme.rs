@@ -70,8 +70,10 @@ fn calling(out: &mut String, model: &Model, arm: &Manipulator, crate_name: &str)
          `coriolis_matrix(q, qd)` (Christoffel form, `Ṁ − 2C` skew), `coriolis_torque(q, qd)`, \
          `gravity_torque(q)`, `friction_torque(qd)`, `inverse_dynamics(q, qd, qdd)` \
          (`M q̈ + C q̇ + g`), `interactive_torque(q, qd, qdd)`, `tool_pose(q)` (position, \
-         row-major rotation), `tool_jacobian(q)` (rows `vx vy vz wx wy wz`) and \
-         `tool_jacobian_dot_qd(q, qd)`.\n",
+         row-major rotation), `tool_jacobian(q)` (rows `vx vy vz wx wy wz`), \
+         `tool_jacobian_dot_qd(q, qd)`, and `tool_kinematics(q, qd)`, which returns the last \
+         three as one `ToolKinematics` from a single pass that shares their sines, cosines \
+         and rotations.\n",
         arm.joints.len(),
         names.join(", ")
     );

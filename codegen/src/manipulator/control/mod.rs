@@ -8,7 +8,8 @@
 //! `ControlOutput` and `Controller` (`const fn new()`, `reset()`, one `step()` per control
 //! period), or nothing for a model without a force controller. The generated code runs the
 //! generated `DisturbanceObserver` and `TorqueEstimator` ([`super::observers`]) and calls the
-//! generated `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd` by name; it is `no_std`,
+//! generated `tool_kinematics` by name, once per step (pose, Jacobian and `J̇ q̇` from one
+//! pass that shares their sines, cosines and rotations); it is `no_std`,
 //! allocation-free, `unsafe`-free and panic-free (constant indices, or loops over `DOF` and
 //! `TASK_ROWS` indexing arrays of exactly those lengths; the only division by a runtime value
 //! is guarded, see [`linear_algebra`]).
@@ -210,17 +211,19 @@ pub fn emit_controllers(
             }
         }
     });
-    let pose = match (needs_translation, needs_rotation) {
-        (false, false) => TokenStream::new(),
-        (true, false) => quote!(let (tool_position, _) = tool_pose(positions);),
-        (false, true) => quote! {
-            let (_, tool_rotation) = tool_pose(positions);
-            let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);
-        },
-        (true, true) => quote! {
-            let (tool_position, tool_rotation) = tool_pose(positions);
-            let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);
-        },
+    // The pose fields no row uses are left to `..`; see `kinematics` below for their cost.
+    let position_field = needs_translation.then(|| quote!(position: tool_position,));
+    let rotation_field = needs_rotation.then(|| quote!(rotation: tool_rotation,));
+    let rotation_error = needs_rotation.then(|| {
+        quote!(let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);)
+    });
+    // One fused pass instead of `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd`. The
+    // unused pose entries are computed only if `tool_kinematics` is not inlined into `step`:
+    // inlined (as in the Cortex-M4 firmware, docs/FIRMWARE.md), the optimiser drops them as
+    // dead code; either way they are a few products on rotations the Jacobian needs anyway.
+    let kinematics = quote! {
+        let ToolKinematics { #position_field #rotation_field jacobian, jacobian_dot_qd, .. } =
+            tool_kinematics(positions, velocities);
     };
     let uses_task_velocity = needs_translation || needs_rotation || force_damping.is_some();
     // With no task rows at all the reference has nothing to command.
@@ -381,7 +384,7 @@ pub fn emit_controllers(
                 let disturbance = self.disturbance_observer.advance(currents, velocities);
                 let TorqueEstimate { external_torque, acceleration: acceleration_estimate } =
                     self.torque_estimator.advance(positions, velocities, currents);
-                let jacobian = tool_jacobian(positions);
+                #kinematics
                 let task_jacobian: [[#f; DOF]; TASK_ROWS] = [#(jacobian[#jacobian_rows]),*];
                 let gram = Self::gram(&task_jacobian);
                 let damped = Self::ldl_factor(&Self::shifted(gram, #damping_squared));
@@ -395,9 +398,8 @@ pub fn emit_controllers(
                     ),
                     None => [#zero; TASK_ROWS],
                 };
-                #pose
+                #rotation_error
                 #task_velocity
-                let jacobian_dot_qd = tool_jacobian_dot_qd(positions, velocities);
                 let task_acceleration: [#f; TASK_ROWS] = [#(#task_accelerations),*];
                 let acceleration_reference = match &damped {
                     Some((lower, diagonal)) => Self::task_rows_transpose_times(

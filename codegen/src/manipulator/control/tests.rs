@@ -68,11 +68,18 @@ fn two_link_arm_emits_a_panic_free_controller_calling_the_dynamics_by_name() {
         // The controller checked the sample: it runs its observers' unchecked step proper.
         "self.disturbance_observer.advance(currents, velocities)",
         ".advance(positions, velocities, currents)",
-        "tool_jacobian(positions)",
-        "tool_jacobian_dot_qd(positions, velocities)",
-        "tool_pose(positions)",
+        // x is a position row: the fused pass's position is used, its rotation is not.
+        "let ToolKinematics { position: tool_position, jacobian, jacobian_dot_qd, .. }",
     ] {
         assert!(source.contains(item), "missing `{item}` in\n{source}");
+    }
+    // One fused kinematics pass per step, not the three separate functions.
+    assert_eq!(source.matches("tool_kinematics(").count(), 1);
+    for separate in ["tool_pose(", "tool_jacobian(", "tool_jacobian_dot_qd("] {
+        assert!(
+            !source.contains(separate),
+            "`{separate}` called in\n{source}"
+        );
     }
     for forbidden in [
         "unsafe", "unwrap", "expect(", "panic!", "Vec", "alloc", "std::", "as_slice", "..]",
