@@ -218,9 +218,11 @@ pub fn emit_controllers(
         quote!(let rotation_error = Self::orientation_error(&tool_rotation, &reference.rotation);)
     });
     // One fused pass instead of `tool_pose`, `tool_jacobian` and `tool_jacobian_dot_qd`. The
-    // unused pose entries are computed only if `tool_kinematics` is not inlined into `step`:
-    // inlined (as in the Cortex-M4 firmware, docs/FIRMWARE.md), the optimiser drops them as
-    // dead code; either way they are a few products on rotations the Jacobian needs anyway.
+    // optimiser may keep `tool_kinematics` out of line (the Cortex-M4 firmware of
+    // docs/FIRMWARE.md does), and then the pose entries no row uses are computed all the
+    // same; they cost little, since the Jacobian and `J̇ q̇` need the same rotations: the
+    // whole pose adds 1 of 34 flops on models/two-link-arm.plant, 3 of 123 on the three-DOF
+    // arm, 13 of 431 on the Panda and 17 of 375 on the UR5.
     let kinematics = quote! {
         let ToolKinematics { #position_field #rotation_field jacobian, jacobian_dot_qd, .. } =
             tool_kinematics(positions, velocities);
