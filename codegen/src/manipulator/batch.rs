@@ -35,7 +35,9 @@ use crate::emit::float_type;
 pub const LANES: usize = 4;
 
 /// The dynamics functions that also get a `*_batch` variant, for identification and
-/// offline analysis over many states.
+/// offline analysis over many states. `tool_kinematics` has none: it exists for the
+/// controller, which evaluates one state per period, and offline work over many states has
+/// `tool_jacobian_batch`.
 pub const BATCH_FUNCTIONS: [DynamicsFunction; 4] = [
     DynamicsFunction::InverseDynamics,
     DynamicsFunction::MassMatrix,

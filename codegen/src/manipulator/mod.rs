@@ -11,9 +11,10 @@
 //!
 //! Out: `pub const SAMPLE_TIME`, `pub const DOF`, `mass_matrix`, `coriolis_matrix`, `coriolis_torque`,
 //! `gravity_torque`, `friction_torque`, `inverse_dynamics`, `interactive_torque`, `tool_pose`,
-//! `tool_jacobian`, `tool_jacobian_dot_qd`, and `tool_kinematics` (+ `ToolKinematics`: the last
-//! three in one pass) (names and signatures from the generated dynamics API), in `f64` or `f32`; with [`EmitOptions::batch`] also `LANES` and the
-//! [`batch::BATCH_FUNCTIONS`]' `*_batch` variants; when the model asks for them, `DisturbanceObserver`,
+//! `tool_jacobian`, `tool_jacobian_dot_qd` and `tool_kinematics` (+ `ToolKinematics`: the last
+//! three in one pass) (names and signatures from the generated dynamics API), in `f64` or
+//! `f32`; with [`EmitOptions::batch`] also `LANES` and the [`batch::BATCH_FUNCTIONS`]' `*_batch`
+//! variants; when the model asks for them, `DisturbanceObserver`,
 //! `TorqueEstimator` (+ `TorqueEstimate`) and `AccelerationController` (+ `JointMeasurement`,
 //! `JointReference`, `JointControlOutput`). Each function body is allocation-free, loop-free (except the
 //! friction-table bisection) and panic-free: every array index is a constant, except the
