@@ -194,7 +194,7 @@ macro_rules! model_cases {
         fn $module(cases: &mut Vec<Case>) {
             use plantc_tests::generated::$module as generated;
             use plantc_tests::generated_platform::$module as platform;
-            let source = include_str!(concat!("../../models/", $file));
+            let source = include_str!(concat!("../models/", $file));
             let arm = std::rc::Rc::new(Arm::new(&arm_of(source)));
             let states = std::rc::Rc::new(states::<{ generated::DOF }>());
             let name = stringify!($module);
