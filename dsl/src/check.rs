@@ -24,6 +24,8 @@
 //!   place the bandwidth warnings are raised: `check` and `generate` report the same.
 //! * A Coulomb ramp wider than [`COULOMB_RAMP_WARNING`] (1 rad/s or 1 m/s): below that speed
 //!   the ramp acts like a large viscous friction, which is rarely what was measured.
+//! * A chain's Coulomb ramp narrower than one encoder count of the velocity the
+//!   reaction-torque observer evaluates friction at ([`crate::friction_quantum`]).
 //! * The chain's fastest natural frequency `ω_max` against the sample time: a period
 //!   `2π/ω_max` shorter than `Ts` ([`codes::SAMPLE_TIME_ABOVE_MODE_PERIOD`]) means the mode
 //!   completes more than a cycle between samples and the controller cannot see it at all; a
@@ -428,6 +430,7 @@ pub fn warnings(model: &ir::Model, context: &mut Context) {
     match &model.plant {
         ir::Plant::Chain(chain) => {
             chain_modes_against_sample_time(chain, sample_time, context);
+            crate::friction_quantum::check(chain, context);
             coulomb_warning(
                 &chain.actuator.friction,
                 &format!("{}.coulomb_smoothing", chain.actuator.name),

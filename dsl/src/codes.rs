@@ -8,7 +8,7 @@
 //! importer (`plantc-urdf`; located in the URDF, not in a model), `E08xx` identification from
 //! logged data (`plantc identify`, located in the CSV log or in the model) and mismatched-plant
 //! simulation (`plantc simulate --truth`). Warnings follow the same grouping: `W00xx` the front
-//! end, `W06xx` the closed loop, `W07xx` the URDF importer, `W08xx` identification.
+//! end, `W06xx` the closed loop and its observers, `W07xx` the URDF importer, `W08xx` identification.
 //!
 //! Every code here has a row (meaning and an example) in the table of diagnostic codes in
 //! `docs/LANGUAGE.md` §6; `dsl/tests/codes_documented.rs` checks the two against each other.
@@ -184,6 +184,10 @@ pub const LOW_GAIN_MARGIN: &str = "W0600";
 pub const LOW_PHASE_MARGIN: &str = "W0601";
 /// The nominal loop's sensitivity peak `max |1/(1 + L)|` is above 2.
 pub const HIGH_SENSITIVITY_PEAK: &str = "W0602";
+
+/// A chain's Coulomb ramp narrower than one encoder count of the velocity its reaction-torque
+/// observer evaluates friction at (`bandwidth · 2π / encoder_counts`).
+pub const COULOMB_RAMP_BELOW_COUNT: &str = "W0650";
 
 /// The URDF is not well-formed XML (or not UTF-8, or has no `<robot>` root element).
 pub const URDF_XML: &str = "E0701";

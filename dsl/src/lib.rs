@@ -16,6 +16,7 @@ pub mod codes;
 pub mod diag;
 pub mod eval;
 pub mod facts;
+pub mod friction_quantum;
 pub mod ir;
 pub mod lower;
 pub mod number;

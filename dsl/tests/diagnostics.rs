@@ -692,3 +692,42 @@ fn aliased_mode_warnings_name_the_period_and_count_the_modes_above_nyquist() {
         );
     }
 }
+
+/// W0650 fires exactly when the Coulomb ramp is narrower than one encoder count of the
+/// reaction-torque observer's friction velocity, `g · 2π / counts`, and needs all three of a
+/// reaction-torque observer, Coulomb friction and a ramp below that quantum.
+#[test]
+fn coulomb_ramp_narrower_than_one_count_of_the_friction_velocity() {
+    let chain = |ramp: &str, counts: &str, observer: &str| {
+        chain_with(observer).replace(
+            "torque_constant = 0.04 N*m/A;",
+            &format!("torque_constant = 0.04 N*m/A; coulomb = 1 mN*m; {ramp} {counts}"),
+        )
+    };
+    let rtob = |bandwidth: f64| format!("observer reaction_torque {{ bandwidth = {bandwidth} rad/s; }}");
+    // 16 384 counts (the default) at 100 rad/s: one count is 0.038 350 rad/s.
+    let quantum = 100.0 * std::f64::consts::TAU / 16384.0;
+    let narrow = format!("coulomb_smoothing = {} rad/s;", quantum * (1.0 - 1e-9));
+    let wide = format!("coulomb_smoothing = {} rad/s;", quantum * (1.0 + 1e-9));
+    assert_eq!(
+        check(&chain(&narrow, "", &rtob(100.0))),
+        [codes::COULOMB_RAMP_BELOW_COUNT]
+    );
+    assert!(compile(&chain(&narrow, "", &rtob(100.0))).model.is_some());
+    assert!(check(&chain(&wide, "", &rtob(100.0))).is_empty());
+    // The count scales with the bandwidth and inversely with the encoder's counts.
+    assert!(check(&chain(&narrow, "", &rtob(99.9))).is_empty());
+    assert!(check(&chain(&narrow, "encoder_counts = 16400;", &rtob(100.0))).is_empty());
+    // The default ramp (1 mrad/s) is below it too, and the warning then points at the actuator.
+    let defaulted = chain("", "", &rtob(100.0));
+    let compiled = compile(&defaulted);
+    let [warning] = compiled.diagnostics.as_slice() else {
+        panic!("{:?}", compiled.diagnostics);
+    };
+    assert_eq!(warning.code, codes::COULOMB_RAMP_BELOW_COUNT);
+    assert!(defaulted[warning.primary.span.start..].starts_with("actuator motor"));
+    // No reaction-torque observer, or no Coulomb friction: nothing evaluates the ramp.
+    assert!(check(&chain(&narrow, "", "")).is_empty());
+    let frictionless = chain_with(&rtob(100.0));
+    assert!(check(&frictionless).is_empty());
+}

@@ -1,5 +1,5 @@
-//! Snapshots: the IR of every model in `models/` and the rendered diagnostics of every
-//! invalid model in `models/fail/`.
+//! Snapshots: the IR of every model in `models/`, the rendered diagnostics of every invalid
+//! model in `models/fail/` and of every model in `models/warn/`, accepted with a warning.
 //!
 //! The IR is recorded as JSON (numbers in SI, infinities as `null`); the diagnostics are the
 //! colourless rendering a user sees, with `file:line:col`, the underlined span, the message
@@ -56,6 +56,29 @@ fn diagnostics_of_every_invalid_model() {
             );
         }
         let rendered = plantc_dsl::diag::render(&compiled.diagnostics, &name, &source, false);
+        insta::assert_snapshot!(rendered);
+    });
+}
+
+#[test]
+fn diagnostics_of_every_warned_model() {
+    insta::glob!("../../models", "warn/*.plant", |path| {
+        let source = std::fs::read_to_string(path).expect("readable model");
+        let compiled = plantc_dsl::compile(&source);
+        let name = display_name(path);
+        let rendered = plantc_dsl::diag::render(&compiled.diagnostics, &name, &source, false);
+        assert!(compiled.model.is_some(), "{name} is rejected:\n{rendered}");
+        assert!(
+            !compiled.diagnostics.is_empty(),
+            "{name}: no warning, but it is in models/warn/"
+        );
+        for diagnostic in &compiled.diagnostics {
+            assert!(
+                diagnostic.help.is_some(),
+                "{name}: `{}` has no help line",
+                diagnostic.message
+            );
+        }
         insta::assert_snapshot!(rendered);
     });
 }

@@ -22,7 +22,7 @@
 //!   tachometer computes it (one state); the current measured at sample `k` is the current
 //!   that flowed during the previous period (one state).
 //! * **Controller** (docs/THEORY.md §6.3): `d̂ = DOB(i, ω)`,
-//!   `τ̂ = RTOB(i, ω, f̂(ω))`, the PID's estimator fed `(θ_m, τ̂)` (recursive) or
+//!   `τ̂ = RTOB(i, ω, f̂(ω_f))` with `ω_f` its friction-velocity filter's output, the PID's estimator fed `(θ_m, τ̂)` (recursive) or
 //!   `(θ_m, ω, τ̂)` (model), then `u = k_p (r − θ̂) + k_i I + k_d ė + d̂/k_to` with
 //!   `I[k+1] = I[k] + Ts (r − θ̂)[k]` and `ė` the derivative filter's output.
 //! * **Linearisation.** The current limit is ignored (the nominal loop). Friction enters
@@ -213,13 +213,18 @@ fn wire(
         .reaction_torque
         .as_ref()
         .ok_or_else(|| missing("reaction-torque observer"))?;
+    let (filter_block, friction_velocity) = graph.block(
+        "friction-velocity filter",
+        rtob.friction_velocity.clone(),
+    );
+    graph.connect(filter_block, 0, velocity)?;
     let (rtob_block, rtob_out) = graph.block("reaction-torque observer", rtob.system.clone());
     graph.connect_all(
         rtob_block,
         vec![
             measured_current.into(),
             velocity.into(),
-            Combination::new().term(velocity, rtob.friction.viscous),
+            Combination::new().term(friction_velocity[0], rtob.friction.viscous),
         ],
     )?;
     let reaction_torque = rtob_out[0];

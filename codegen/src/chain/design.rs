@@ -45,8 +45,10 @@ pub struct DisturbanceDesign {
 /// The reaction-torque observer's design.
 #[derive(Debug, Clone)]
 pub struct ReactionTorqueDesign {
-    /// Inputs `(i, ω, f̂(ω))`, output `τ̂`.
+    /// Inputs `(i, ω, f̂(ω_f))`, output `τ̂`.
     pub system: DiscreteSystem,
+    /// Input `ω`, output `ω_f`, the velocity the friction is evaluated at.
+    pub friction_velocity: DiscreteSystem,
     /// Bandwidth `g`, rad/s.
     pub bandwidth: f64,
     /// Identified torque constant, N·m/A.
@@ -287,8 +289,14 @@ pub fn design(
             "reaction-torque observer",
         )?;
         checker.check_stable(&system.phi, &path, "reaction-torque observer");
+        let friction_velocity = checker.discretize(
+            &systems::friction_velocity_filter(observer),
+            &path,
+            "reaction-torque observer's friction-velocity filter",
+        )?;
         Some(ReactionTorqueDesign {
             system,
+            friction_velocity,
             bandwidth: observer.bandwidth,
             torque_constant: observer.torque_constant,
             inertia: observer.inertia,

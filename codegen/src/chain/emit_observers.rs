@@ -58,11 +58,16 @@ fn state_constructors(
     float: Float,
 ) -> TokenStream {
     let zero = zero_state(n, float);
+    constructors(name, &quote!(state: #zero, last_estimate: #rest))
+}
+
+/// `new` (the struct literal of the initial `fields`), `reset` and `Default` for `name`.
+fn constructors(name: &proc_macro2::Ident, fields: &TokenStream) -> TokenStream {
     quote! {
         impl #name {
             /// Creates the observer with its state at zero.
             pub const fn new() -> Self {
-                Self { state: #zero, last_estimate: #rest }
+                Self { #fields }
             }
 
             /// Sets the state back to zero, as after [`Self::new`].
@@ -230,6 +235,14 @@ pub fn emit_reaction_torque_observer(
     let scalar = float_type(float);
     let name = ident::fixed("ReactionTorqueObserver");
     let (friction_function, mut count) = emit_friction_function(&design.friction, float);
+    let velocity_step = linear::emit_step(
+        &design.friction_velocity,
+        &quote!(self.friction_velocity_state),
+        &[quote!(motor_velocity)],
+        &[ident::fixed("friction_velocity")],
+        float,
+        &mut count,
+    );
     let step = linear::emit_step(
         &design.system,
         &quote!(self.state),
@@ -241,15 +254,24 @@ pub fn emit_reaction_torque_observer(
     let doc = format!(
         " Reaction-torque observer (plantc docs/THEORY.md §3.3): `τ̂ = LPF_g(k̂_t·i + g·Ĵ·ω − f̂(ω)) − g·Ĵ·ω` with bandwidth \
          g = {} rad/s, identified torque constant k̂_t = {} N·m/A and rotor inertia Ĵ = {} kg·m²; the identified \
-         friction f̂ ([`identified_friction_torque`]) is subtracted inside the filter so every term has the same lag.",
+         friction f̂ ([`identified_friction_torque`]) is subtracted inside the filter so every term has the same lag. \
+         The friction is evaluated at `ω_f = LPF_g(ω)`, the measured velocity through a first-order filter of the \
+         same bandwidth, because one encoder count moves the differenced velocity by more than the Coulomb ramp is wide \
+         and the ramp would turn that quantisation into a bias (docs/THEORY.md §3.3).",
         human_number(design.bandwidth),
         human_number(design.torque_constant),
         human_number(design.inertia)
     );
     let doc = doc_attributes(doc.trim());
     let zero = float_literal(0.0, float);
-    let constructors = state_constructors(&name, design.system.n_states(), &zero, float);
+    let state_zero = zero_state(design.system.n_states(), float);
+    let velocity_zero = zero_state(design.friction_velocity.n_states(), float);
+    let constructors = constructors(
+        &name,
+        &quote!(state: #state_zero, friction_velocity_state: #velocity_zero, last_estimate: #zero),
+    );
     let state_type = state_array_type(design.system.n_states(), float);
+    let velocity_state_type = state_array_type(design.friction_velocity.n_states(), float);
     let discarded = discard_unused(&["current"], &step);
     let public_step = guarded_step(
         &quote! {
@@ -270,6 +292,7 @@ pub fn emit_reaction_torque_observer(
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             state: #state_type,
+            friction_velocity_state: #velocity_state_type,
             last_estimate: #scalar,
         }
 
@@ -282,7 +305,8 @@ pub fn emit_reaction_torque_observer(
             #[inline]
             fn advance(&mut self, current: #scalar, motor_velocity: #scalar) -> #scalar {
                 #discarded
-                let friction = identified_friction_torque(motor_velocity);
+                #velocity_step
+                let friction = identified_friction_torque(friction_velocity);
                 #step
                 reaction_torque
             }

@@ -10,9 +10,11 @@
 //!
 //! * **Disturbance observer**, inputs `(i, ω)`: `ẋ = −g x + g(k_to i + g J_mo ω)`,
 //!   `d̂ = x − g J_mo ω`.
-//! * **Reaction-torque observer**, inputs `(i, ω, f̂(ω))`: `ẋ = −g x + g(k̂_t i + g Ĵ ω − f̂)`,
+//! * **Reaction-torque observer**, inputs `(i, ω, f̂(ω_f))`: `ẋ = −g x + g(k̂_t i + g Ĵ ω − f̂)`,
 //!   `τ̂ = x − g Ĵ ω`. The friction enters as a third input evaluated each sample, so the
-//!   block stays linear.
+//!   block stays linear; its velocity `ω_f` comes from the **friction-velocity filter**,
+//!   input `ω`, output `ω_f`: `ẋ_f = −g x_f + g ω`, `ω_f = x_f` (the same bandwidth `g`;
+//!   docs/THEORY.md §3.3).
 //! * **Recursive position observer**, inputs `(θ_m, τ̂)`, outputs `θ̂_1 … θ̂_n`:
 //!   `τ_1 = τ̂`, deflection `e_c = τ_c/(B_c s + k_c)` (a state with `ė_c = (τ_c − k_c e_c)/B_c`
 //!   when `B_c > 0`, the static `τ_c/k_c` otherwise), `θ_c = θ_{c−1} − e_c`,
@@ -63,6 +65,18 @@ pub fn reaction_torque_observer(observer: &ReactionTorqueObserver) -> Continuous
         b: DMatrix::from_row_slice(1, 3, &[g * observer.torque_constant, g * g * inertia, -g]),
         c: DMatrix::from_element(1, 1, 1.0),
         d: DMatrix::from_row_slice(1, 3, &[0.0, -g * inertia, 0.0]),
+    }
+}
+
+/// The reaction-torque observer's friction-velocity filter `g/(s + g)`, input `ω`, output the
+/// velocity `ω_f` its friction is evaluated at.
+pub fn friction_velocity_filter(observer: &ReactionTorqueObserver) -> ContinuousSystem {
+    let g = observer.bandwidth;
+    ContinuousSystem {
+        a: DMatrix::from_element(1, 1, -g),
+        b: DMatrix::from_element(1, 1, g),
+        c: DMatrix::from_element(1, 1, 1.0),
+        d: DMatrix::zeros(1, 1),
     }
 }
 

@@ -102,7 +102,7 @@ pub fn two_inertia() -> ir::Model {
     let friction = ir::Friction {
         viscous: 5e-5,
         coulomb: 20e-3,
-        coulomb_smoothing_velocity: 0.05,
+        coulomb_smoothing_velocity: 0.8, // twice one count of the friction velocity (W0650)
         table: None,
     };
     let chain = ir::Chain {

@@ -9,8 +9,12 @@
 //!   `u = k_to i + g J_mo ω`, `d̂ = x − g J_mo ω`. In continuous time this equals
 //!   `LPF_g(k_to i − J_mo ω̇) = LPF_g(d)`: the disturbance seen through a first-order lag, with
 //!   no differentiation of the velocity.
-//! * RTOB: the same filter with `u = k̂_t i + g Ĵ ω − f̂(ω)` (friction evaluated at the
-//!   sample's velocity) and `τ̂ = x − g Ĵ ω`.
+//! * RTOB: the same filter with `u = k̂_t i + g Ĵ ω − f̂(ω_f)` and `τ̂ = x − g Ĵ ω`. The
+//!   friction is evaluated at `ω_f = LPF_g(ω)`, the measured velocity through a second
+//!   first-order filter of the same bandwidth (one state, `ẋ_f = −g x_f + g ω`, `ω_f = x_f`),
+//!   not at the sample's differenced velocity: one encoder count moves that velocity by
+//!   `2π/(counts·Ts)`, which can be far wider than the Coulomb ramp, and the ramp's clamp
+//!   then turns the quantisation into a friction bias (docs/THEORY.md §3.3).
 //! * Rigid motion (Khalil, Kunt & Šabanović (2010), eq. 18): `Θ̂ = ∬ τ̂_reac / ΣJ dt²` with `ΣJ` the inertia of the masses
 //!   (rotor excluded), zero initial conditions; a double integrator `ẍ = u/ΣJ` discretised by
 //!   ZOH (the input `τ̂_reac[k]` is held over the sample, so this is exact for the staircase
@@ -41,14 +45,13 @@ fn first_order_filter(
     .discretize(sample_time, method)
 }
 
-/// The filter both observers are: `LPF_g(k i + g J ω − f(ω)) − g J ω`, with the friction
-/// term only in the reaction-torque observer.
+/// The filter both observers are: `LPF_g(k i + g J ω − f) − g J ω`, with the friction
+/// torque `f` zero in the disturbance observer.
 #[derive(Debug, Clone)]
 struct MomentumFilter {
     filter: DiscreteSystem,
     momentum_gain: f64,
     torque_constant: f64,
-    friction: Option<ir::Friction>,
 }
 
 impl MomentumFilter {
@@ -56,7 +59,6 @@ impl MomentumFilter {
         bandwidth: f64,
         inertia: f64,
         torque_constant: f64,
-        friction: Option<ir::Friction>,
         sample_time: f64,
         method: Discretization,
     ) -> Result<Self, LtiError> {
@@ -64,16 +66,12 @@ impl MomentumFilter {
             filter: first_order_filter(bandwidth, sample_time, method)?,
             momentum_gain: bandwidth * inertia,
             torque_constant,
-            friction,
         })
     }
 
-    fn step(&mut self, current: f64, velocity: f64) -> f64 {
+    fn step(&mut self, current: f64, velocity: f64, friction: f64) -> f64 {
         let momentum_term = self.momentum_gain * velocity;
-        let mut input = self.torque_constant * current + momentum_term;
-        if let Some(friction) = &self.friction {
-            input -= friction_torque(friction, velocity);
-        }
+        let input = self.torque_constant * current + momentum_term - friction;
         self.filter.step(&DVector::from_element(1, input))[0] - momentum_term
     }
 }
@@ -96,7 +94,6 @@ impl DisturbanceObserver {
                 parameters.bandwidth,
                 parameters.nominal_inertia,
                 parameters.nominal_torque_constant,
-                None,
                 sample_time,
                 method,
             )?,
@@ -105,7 +102,7 @@ impl DisturbanceObserver {
 
     /// `d̂[k]` from `(i[k], ω[k])`, then advances.
     pub fn step(&mut self, current: f64, velocity: f64) -> f64 {
-        self.filter.step(current, velocity)
+        self.filter.step(current, velocity, 0.0)
     }
 
     /// Zero state.
@@ -118,6 +115,9 @@ impl DisturbanceObserver {
 #[derive(Debug, Clone)]
 pub struct ReactionTorqueObserver {
     filter: MomentumFilter,
+    /// `ω_f = LPF_g(ω)`, the velocity the friction is evaluated at.
+    friction_velocity: DiscreteSystem,
+    friction: ir::Friction,
 }
 
 impl ReactionTorqueObserver {
@@ -132,21 +132,27 @@ impl ReactionTorqueObserver {
                 parameters.bandwidth,
                 parameters.inertia,
                 parameters.torque_constant,
-                Some(parameters.friction.clone()),
                 sample_time,
                 method,
             )?,
+            friction_velocity: first_order_filter(parameters.bandwidth, sample_time, method)?,
+            friction: parameters.friction.clone(),
         })
     }
 
     /// `τ̂_reac[k]` from `(i[k], ω[k])`, then advances.
     pub fn step(&mut self, current: f64, velocity: f64) -> f64 {
-        self.filter.step(current, velocity)
+        let friction_velocity = self
+            .friction_velocity
+            .step(&DVector::from_element(1, velocity))[0];
+        let friction = friction_torque(&self.friction, friction_velocity);
+        self.filter.step(current, velocity, friction)
     }
 
     /// Zero state.
     pub fn reset(&mut self) {
         self.filter.filter.reset();
+        self.friction_velocity.reset();
     }
 }
 
@@ -222,6 +228,47 @@ mod tests {
         }
         // Constant ω: τ̂ → k̂_t i − f̂(ω) = 0.15 − (0.03 + 0.02).
         assert!((estimate - 0.1).abs() < 1e-12, "{estimate}");
+    }
+
+    /// A rotor creeping at 0.02 rad/s, inside a 0.05 rad/s Coulomb ramp, seen through a
+    /// 16 384-count encoder differenced at 1 kHz (one count, 0.38 rad/s, every 19 samples),
+    /// with the current that balances the true friction: the true reaction torque is zero.
+    /// At the differenced velocity the ramp would be evaluated at 0 or 0.38 rad/s only, and
+    /// the friction subtracted would average `coulomb × 0.02/0.38` instead of
+    /// `coulomb × 0.02/0.05`; at the filtered velocity the average is right.
+    #[test]
+    fn rtob_friction_is_unbiased_under_encoder_quantisation() {
+        let friction = ir::Friction {
+            viscous: 0.0,
+            coulomb: 0.5e-3,
+            coulomb_smoothing_velocity: 0.05,
+            table: None,
+        };
+        let parameters = ir::ReactionTorqueObserver {
+            bandwidth: 100.0,
+            inertia: 2.09e-5,
+            torque_constant: 40.6e-3,
+            friction: friction.clone(),
+        };
+        let (ts, speed) = (1e-3, 0.02);
+        let count = 2.0 * std::f64::consts::PI / 16384.0;
+        let current = friction_torque(&friction, speed) / parameters.torque_constant;
+        let mut observer =
+            ReactionTorqueObserver::new(&parameters, ts, Discretization::Zoh).expect("rtob");
+        let counts_at = |k: usize| (speed * ts * k as f64 / count).floor();
+        let (mut sum, mut samples) = (0.0, 0);
+        for k in 1..=20_000 {
+            let velocity = (counts_at(k) - counts_at(k - 1)) * count / ts;
+            let estimate = observer.step(current, velocity);
+            if k > 1000 {
+                sum += estimate;
+                samples += 1;
+            }
+        }
+        let bias = sum / f64::from(samples);
+        // The quantisation bias at the differenced velocity is 1.7e-4 N·m (computed above);
+        // what is left is the filtered ripple's overshoot of the ramp and the run's end.
+        assert!(bias.abs() < 5e-6, "bias {bias} N·m");
     }
 
     #[test]
