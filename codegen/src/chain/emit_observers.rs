@@ -256,7 +256,7 @@ pub fn emit_reaction_torque_observer(
          g = {} rad/s, identified torque constant k̂_t = {} N·m/A and rotor inertia Ĵ = {} kg·m²; the identified \
          friction f̂ ([`identified_friction_torque`]) is subtracted inside the filter so every term has the same lag. \
          The friction is evaluated at `ω_f = LPF_g(ω)`, the measured velocity through a first-order filter of the \
-         same bandwidth, because one encoder count moves the differenced velocity by more than the Coulomb ramp is wide \
+         same bandwidth: one encoder count can move the differenced velocity by more than the Coulomb ramp is wide, \
          and the ramp would turn that quantisation into a bias (docs/THEORY.md §3.3).",
         human_number(design.bandwidth),
         human_number(design.torque_constant),

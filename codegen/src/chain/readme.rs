@@ -179,13 +179,15 @@ fn provenance(design: &ChainDesign, chain: &Chain) -> String {
             ],
             &format!(
                 "continuous filter A = -g, B = [g k_t, g^2 J, -g], C = 1, D = [0, -g J, 0] on inputs (current, motor_velocity, friction), discretised; \
-                 the friction input is identified_friction_torque(motor_velocity) = viscous*w + coulomb*clamp(w * {:?} s/rad, -1, 1) + table(w), \
-                 {:?} s/rad = 1/coulomb_smoothing.",
+                 the friction input is identified_friction_torque(w_f) = viscous*w + coulomb*clamp(w * {:?} s/rad, -1, 1) + table(w) at w = w_f, \
+                 {:?} s/rad = 1/coulomb_smoothing, and w_f the friction velocity: motor_velocity through the friction-velocity filter \
+                 A = -g, B = g, C = 1, D = 0, discretised the same way (its matrices follow the observer's).",
                 1.0 / rtob.friction.coulomb_smoothing_velocity,
                 1.0 / rtob.friction.coulomb_smoothing_velocity,
             ),
         );
         write_system(&mut out, &rtob.system);
+        write_system(&mut out, &rtob.friction_velocity);
     }
     if let Some(system) = &design.rigid_motion {
         let parameters: Vec<(String, f64, &str)> = chain
