@@ -6,8 +6,8 @@
 //! the trivial estimate `θ̂_i = θ_m`. The model observer, whose measurement includes the
 //! reaction-torque observer's low-pass, must stay below a tenth of it for every mass, with
 //! the models' Kalman gains and with Luenberger gains. Measured (seed 0, full 3 s run):
-//! three-inertia Kalman 0.027 / 0.021 / 0.019, Luenberger 0.038 / 0.025 / 0.012; two-inertia
-//! Kalman 0.074, Luenberger 0.084. Comparing `τ̂_reac` with the unfiltered shaft torque, as the
+//! three-inertia Kalman 0.026 / 0.020 / 0.018, Luenberger 0.036 / 0.025 / 0.011; two-inertia
+//! Kalman 0.079, Luenberger 0.087. Comparing `τ̂_reac` with the unfiltered shaft torque, as the
 //! observer did before, gave 0.73 / 1.25 / 0.86 and 0.13 in the same runs.
 
 use plantc_dsl::ir;
