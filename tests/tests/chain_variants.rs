@@ -134,10 +134,12 @@ fn filters_match_the_runtime_under_tustin() {
             (&derived.reaction_torque, &chain.observers.reaction_torque)
         {
             let mut ours = Interpreter::new(&block.system);
+            let mut friction_velocity = Interpreter::new(&block.friction_velocity);
             let mut theirs = ReactionTorqueObserver::new(parameters, ts, method).expect("runtime");
             let (mut a, mut b) = (Vec::new(), Vec::new());
             for [current, _, velocity, _] in &samples {
-                let friction = friction_torque(&block.friction, *velocity);
+                let at = friction_velocity.step(&[*velocity])[0];
+                let friction = friction_torque(&block.friction, at);
                 a.push(ours.step(&[*current, *velocity, friction])[0]);
                 b.push(theirs.step(*current, *velocity));
             }
