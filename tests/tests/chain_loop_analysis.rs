@@ -51,9 +51,13 @@ const RANK_TOLERANCE: f64 = 1e-8;
 /// 0.25 ms), two-inertia's real 205.50 rad/s mode came out at 205.17 rad/s (1.6e-3), beside
 /// the real pair at 1000 and 1003.4 rad/s (the reaction-torque filter and a Kalman error
 /// mode, z⁴ = 0.3679 and 0.3665 once decimated), which still carried e⁻⁵ of its amplitude.
-/// From 20 ms on every fitted mode agrees with the analysis to 1.1e-10 (two-inertia) and
-/// 3e-6 (three-inertia, its 0.9 rad/s real mode; the others to 7e-7).
-const SKIP: f64 = 20e-3;
+/// The reaction-torque observer's friction-velocity filter has the observer's own pole and
+/// feeds it (the viscous term), a defective pair whose `t e^{−1000 t}` term still carried
+/// 4e-8 of the signal at 20 ms, above [`RANK_TOLERANCE`]: from 20 ms on the 205.50 rad/s mode
+/// came out at 205.99 rad/s (2.4e-3). From 30 ms on every fitted mode agrees with the
+/// analysis to 3.3e-10 (two-inertia) and 1.3e-6 (three-inertia, its 0.9 rad/s real mode;
+/// the others to 4e-7).
+const SKIP: f64 = 30e-3;
 /// A fitted mode counts as visible when its share of the signal's energy is at least this.
 const VISIBLE_ENERGY: f64 = 1e-6;
 /// Agreement required between a fitted mode and the analysis pole it matches: relative
