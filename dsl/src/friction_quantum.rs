@@ -50,7 +50,10 @@ pub fn check(chain: &ir::Chain, context: &mut Context) {
     let bandwidth_span = context
         .source_map
         .locate("observer.reaction_torque.bandwidth");
-    let widest_bandwidth = three_digits(ramp * actuator.encoder_counts / std::f64::consts::TAU, false);
+    let widest_bandwidth = three_digits(
+        ramp * actuator.encoder_counts / std::f64::consts::TAU,
+        false,
+    );
     let finest_counts = (quantum / ramp * actuator.encoder_counts).ceil();
     context.report(
         Diagnostic::warning(

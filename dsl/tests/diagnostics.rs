@@ -704,7 +704,8 @@ fn coulomb_ramp_narrower_than_one_count_of_the_friction_velocity() {
             &format!("torque_constant = 0.04 N*m/A; coulomb = 1 mN*m; {ramp} {counts}"),
         )
     };
-    let rtob = |bandwidth: f64| format!("observer reaction_torque {{ bandwidth = {bandwidth} rad/s; }}");
+    let rtob =
+        |bandwidth: f64| format!("observer reaction_torque {{ bandwidth = {bandwidth} rad/s; }}");
     // 16 384 counts (the default) at 100 rad/s: one count is 0.038 350 rad/s.
     let quantum = 100.0 * std::f64::consts::TAU / 16384.0;
     let narrow = format!("coulomb_smoothing = {} rad/s;", quantum * (1.0 - 1e-9));

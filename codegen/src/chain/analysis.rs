@@ -213,10 +213,8 @@ fn wire(
         .reaction_torque
         .as_ref()
         .ok_or_else(|| missing("reaction-torque observer"))?;
-    let (filter_block, friction_velocity) = graph.block(
-        "friction-velocity filter",
-        rtob.friction_velocity.clone(),
-    );
+    let (filter_block, friction_velocity) =
+        graph.block("friction-velocity filter", rtob.friction_velocity.clone());
     graph.connect(filter_block, 0, velocity)?;
     let (rtob_block, rtob_out) = graph.block("reaction-torque observer", rtob.system.clone());
     graph.connect_all(
