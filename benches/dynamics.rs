@@ -5,9 +5,9 @@
 //! implementation (recursive Newton–Euler, composite rigid body, Jacobians).
 //!
 //! ```sh
-//! cargo bench -p plantc-tests --bench dynamics                    # wall clock, ns per state
-//! cargo bench -p plantc-tests --bench dynamics -- --instructions  # callgrind, instructions per state
-//! cargo bench -p plantc-tests --bench dynamics -- ur5 panda       # only the models named so
+//! cargo bench -p plantc-benches --bench dynamics                    # wall clock, ns per state
+//! cargo bench -p plantc-benches --bench dynamics -- --instructions  # callgrind, instructions per state
+//! cargo bench -p plantc-benches --bench dynamics -- ur5 panda       # only the models named so
 //! ```
 //!
 //! Protocol: 1024 seeded random joint states (every component uniform in ±2 rad, rad/s,
@@ -194,7 +194,7 @@ macro_rules! model_cases {
         fn $module(cases: &mut Vec<Case>) {
             use plantc_tests::generated::$module as generated;
             use plantc_tests::generated_platform::$module as platform;
-            let source = include_str!(concat!("../../models/", $file));
+            let source = include_str!(concat!("../models/", $file));
             let arm = std::rc::Rc::new(Arm::new(&arm_of(source)));
             let states = std::rc::Rc::new(states::<{ generated::DOF }>());
             let name = stringify!($module);
