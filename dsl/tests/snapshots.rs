@@ -113,10 +113,14 @@ fn diagnostics_of_every_invalid_model() {
 
 #[test]
 fn diagnostics_of_every_warned_model() {
-    insta::glob!("../../models", "warn/*.plant", |path| {
-        let source = std::fs::read_to_string(path).expect("readable model");
+    for ModelFile {
+        path,
+        suffix,
+        shown: name,
+    } in plant_files("warn", &[""])
+    {
+        let source = std::fs::read_to_string(&path).expect("readable model");
         let compiled = plantc_dsl::compile(&source);
-        let name = display_name(path);
         let rendered = plantc_dsl::diag::render(&compiled.diagnostics, &name, &source, false);
         assert!(compiled.model.is_some(), "{name} is rejected:\n{rendered}");
         assert!(
@@ -130,6 +134,8 @@ fn diagnostics_of_every_warned_model() {
                 diagnostic.message
             );
         }
-        insta::assert_snapshot!(rendered);
-    });
+        insta::with_settings!({ snapshot_suffix => suffix, input_file => &path }, {
+            insta::assert_snapshot!(rendered);
+        });
+    }
 }
