@@ -46,12 +46,13 @@ const RANK_TOLERANCE: f64 = 1e-8;
 /// the real pair at 1000 and 1003.4 rad/s (the reaction-torque filter and a Kalman error
 /// mode, z⁴ = 0.3679 and 0.3665 once decimated), which still carried e⁻⁵ of its amplitude.
 /// The reaction-torque observer's friction-velocity filter has the observer's own pole and
-/// feeds it (the viscous term), a defective pair whose `t e^{−1000 t}` term still carried
-/// 4e-8 of the signal at 20 ms, above [`RANK_TOLERANCE`]: from 20 ms on the 205.50 rad/s mode
-/// came out at 205.99 rad/s (2.4e-3). From 30 ms on every fitted mode agrees with the
-/// analysis to 3.3e-10 (two-inertia) and 1.3e-6 (three-inertia, its 0.9 rad/s real mode;
-/// the others to 4e-7).
-const SKIP: f64 = 30e-3;
+/// feeds it (the viscous term): a defective pair, whose `t e^{−g t}` term no sum of
+/// exponentials fits. On three-inertia (g = 100 rad/s) it still carries 1.5e-3 of the signal
+/// at 30 ms and pulled the real 125.86 rad/s mode to 125.25 (4.9e-3), at 60 ms to 124.60. From
+/// 200 ms on it is below [`RANK_TOLERANCE`], and every visible fitted mode agrees with the
+/// analysis to 5.3e-11 (three-inertia: 90.97, 49.83, 16.51, 3.22 and 2.08 rad/s) and 8.3e-6
+/// (two-inertia: 50.53, 8.89 and 2.71 rad/s; its 205.5 rad/s mode has decayed by then).
+const SKIP: f64 = 200e-3;
 /// A fitted mode counts as visible when its share of the signal's energy is at least this.
 const VISIBLE_ENERGY: f64 = 1e-6;
 /// Agreement required between a fitted mode and the analysis pole it matches: relative
