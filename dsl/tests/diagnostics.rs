@@ -1,5 +1,8 @@
-//! Semantic checks and warnings, through small `check(source) -> codes` helpers.
+//! Semantic checks and warnings, through small `codes_of(source) -> codes` helpers.
 
+mod common;
+
+use common::{codes_of, model};
 use plantc_dsl::{codes, compile, ir};
 
 /// A minimal valid chain with `extra` inserted at the end of the top-level block.
@@ -33,35 +36,20 @@ fn arm_with(joint_extra: &str, extra: &str) -> String {
     )
 }
 
-/// The codes of all diagnostics, in source order.
-fn check(source: &str) -> Vec<&'static str> {
-    compile(source)
-        .diagnostics
-        .iter()
-        .map(|diagnostic| diagnostic.code)
-        .collect()
-}
-
-fn model(source: &str) -> ir::Model {
-    let compiled = compile(source);
-    let rendered = plantc_dsl::diag::render(&compiled.diagnostics, "t.plant", source, false);
-    compiled.model.unwrap_or_else(|| panic!("{rendered}"))
-}
-
 #[test]
 fn the_minimal_models_are_valid() {
-    assert_eq!(check(&chain_with("")), Vec::<&str>::new());
-    assert_eq!(check(&arm_with("", "")), Vec::<&str>::new());
+    assert_eq!(codes_of(&chain_with("")), Vec::<&str>::new());
+    assert_eq!(codes_of(&arm_with("", "")), Vec::<&str>::new());
 }
 
 #[test]
 fn warnings_do_not_reject_the_model() {
     // g * Ts = 600 * 1e-3 = 0.6 > 0.5.
     let source = chain_with("observer disturbance { bandwidth = 600 rad/s; }");
-    assert_eq!(check(&source), [codes::BANDWIDTH_HIGH]);
+    assert_eq!(codes_of(&source), [codes::BANDWIDTH_HIGH]);
     assert!(compile(&source).model.is_some());
     assert_eq!(
-        check(&chain_with(
+        codes_of(&chain_with(
             "observer disturbance { bandwidth = 500 rad/s; }"
         )),
         Vec::<&str>::new()
@@ -70,9 +58,9 @@ fn warnings_do_not_reject_the_model() {
         "torque_constant = 0.04 N*m/A;",
         "torque_constant = 0.04 N*m/A; coulomb = 1 mN*m; coulomb_smoothing = 2 rad/s;",
     );
-    assert_eq!(check(&ramp), [codes::COULOMB_RAMP_WIDE]);
+    assert_eq!(codes_of(&ramp), [codes::COULOMB_RAMP_WIDE]);
     assert_eq!(
-        check(&chain_with("let unused = 3 mm;")),
+        codes_of(&chain_with("let unused = 3 mm;")),
         [codes::UNUSED_LET]
     );
     let force = |damping: &str| {
@@ -85,14 +73,17 @@ fn warnings_do_not_reject_the_model() {
             ),
         )
     };
-    assert_eq!(check(&force("")), [codes::UNDAMPED_FORCE_AXES]);
+    assert_eq!(codes_of(&force("")), [codes::UNDAMPED_FORCE_AXES]);
     // A number among the axes is a shape error that names what was found, not a dump.
     let numeric_axis = force("force_damping = 1 1/s;").replace("[y]", "[y, 3 m]");
-    assert_eq!(check(&numeric_axis), [codes::WRONG_SHAPE]);
+    assert_eq!(codes_of(&numeric_axis), [codes::WRONG_SHAPE]);
     let message = &compile(&numeric_axis).diagnostics[0].message;
     assert_eq!(message, "`force_axes` lists axes, found a value in m");
     assert!(compile(&force("")).model.is_some());
-    assert_eq!(check(&force("force_damping = 40 1/s;")), Vec::<&str>::new());
+    assert_eq!(
+        codes_of(&force("force_damping = 40 1/s;")),
+        Vec::<&str>::new()
+    );
 }
 
 #[test]
@@ -102,7 +93,7 @@ fn every_error_is_reported_in_one_run() {
         "/../models/fail/several-errors.plant"
     ))
     .expect("file");
-    let found = check(&source);
+    let found = codes_of(&source);
     let expected = [
         codes::NOT_POSITIVE,
         codes::NOT_POSITIVE,
@@ -140,9 +131,9 @@ fn actuator_checks() {
         "torque_constant = 0.04 N*m/A;",
         "torque_constant = 0.04 N*m/A; back_emf = 0.04 V*s/rad; speed_constant = 235 rpm/V;",
     );
-    assert_eq!(check(&both), [codes::INCONSISTENT]);
+    assert_eq!(codes_of(&both), [codes::INCONSISTENT]);
     let second = chain_with("actuator other { inertia = 1 kg*m^2; torque_constant = 1 N*m/A; }");
-    assert_eq!(check(&second), [codes::DUPLICATE]);
+    assert_eq!(codes_of(&second), [codes::DUPLICATE]);
     let speed = chain_with("").replace(
         "torque_constant = 0.04 N*m/A;",
         "torque_constant = 0.04 N*m/A; speed_constant = 235 rpm/V;",
@@ -182,21 +173,21 @@ fn coupling_structure() {
         "coupling uniform { stiffness = 1.5 N*m/rad; }",
         "coupling motor m1 { stiffness = 1 N*m/rad; }",
     );
-    assert_eq!(check(&missing), [codes::MISSING]);
+    assert_eq!(codes_of(&missing), [codes::MISSING]);
     let not_adjacent = chain_with("").replace(
         "coupling uniform { stiffness = 1.5 N*m/rad; }",
         "coupling motor m2 { stiffness = 1 N*m/rad; }",
     );
     assert_eq!(
-        check(&not_adjacent),
+        codes_of(&not_adjacent),
         [codes::MISSING, codes::MISSING, codes::INCONSISTENT]
     );
     assert_eq!(
-        check(&chain_with("coupling motor m1 { stiffness = 1 N*m/rad; }")),
+        codes_of(&chain_with("coupling motor m1 { stiffness = 1 N*m/rad; }")),
         [codes::INCONSISTENT]
     );
     assert_eq!(
-        check(&chain_with("coupling uniform { stiffness = -1 N*m/rad; }")),
+        codes_of(&chain_with("coupling uniform { stiffness = -1 N*m/rad; }")),
         [codes::DUPLICATE]
     );
 }
@@ -207,9 +198,9 @@ fn observers_and_pid() {
     let luenberger = chain_with(
         "observer reaction_torque { bandwidth = 90 rad/s; } observer model { method = luenberger; poles = [100, 200, 300] rad/s; }",
     );
-    assert_eq!(check(&luenberger), [codes::WRONG_LENGTH]);
+    assert_eq!(codes_of(&luenberger), [codes::WRONG_LENGTH]);
     let six = luenberger.replace("[100, 200, 300]", "[100, 200, 300, 400, 500, 600]");
-    assert_eq!(check(&six), [codes::WRONG_LENGTH]);
+    assert_eq!(codes_of(&six), [codes::WRONG_LENGTH]);
     let luenberger_poles = |source: &str| {
         let ir::Plant::Chain(chain) = model(source).plant else {
             panic!()
@@ -232,7 +223,7 @@ fn observers_and_pid() {
         })
     );
     assert_eq!(
-        check(&chain_with(
+        codes_of(&chain_with(
             "observer position { derivative_bandwidth = 1000 rad/s; }"
         )),
         [codes::INCONSISTENT]
@@ -255,7 +246,10 @@ fn observers_and_pid() {
     );
     let model_estimator = "observer disturbance { bandwidth = 100 rad/s; }
                controller pid { target = m1; estimator = model; kp = 2 A/rad; derivative_bandwidth = 200 rad/s; }";
-    assert_eq!(check(&chain_with(model_estimator)), [codes::INCONSISTENT]);
+    assert_eq!(
+        codes_of(&chain_with(model_estimator)),
+        [codes::INCONSISTENT]
+    );
 }
 
 #[test]
@@ -266,11 +260,11 @@ fn sample_rate_and_discretization() {
     assert_eq!(model.sample_time, 0.25e-3);
     assert_eq!(model.discretization, ir::Discretization::Tustin);
     assert_eq!(
-        check(&chain_with("discretization = euler;")),
+        codes_of(&chain_with("discretization = euler;")),
         [codes::UNKNOWN_WORD]
     );
     assert_eq!(
-        check(&chain_with("").replace("sample_time = 1 ms;", "")),
+        codes_of(&chain_with("").replace("sample_time = 1 ms;", "")),
         [codes::MISSING]
     );
 }
@@ -281,12 +275,12 @@ fn let_constants_are_scoped_to_their_block() {
         "mass m1 { inertia = 5e-4 kg*m^2; }",
         "mass m1 { let j = 5e-4 kg*m^2; inertia = j; }",
     );
-    assert_eq!(check(&inner), Vec::<&str>::new());
+    assert_eq!(codes_of(&inner), Vec::<&str>::new());
     let outside = inner.replace(
         "mass m2 { inertia = 5e-4 kg*m^2; }",
         "mass m2 { inertia = j; }",
     );
-    assert_eq!(check(&outside), [codes::UNKNOWN_CONSTANT]);
+    assert_eq!(codes_of(&outside), [codes::UNKNOWN_CONSTANT]);
     let shadowed = chain_with("")
         .replace(
             "sample_time = 1 ms;",
@@ -303,7 +297,7 @@ fn let_constants_are_scoped_to_their_block() {
     assert_eq!(chain.masses[1].name, "m3");
     assert_eq!(chain.masses[1].inertia, 1.0);
     assert_eq!(
-        check(&chain_with("let a = 1; let a = 2; output = m1;")),
+        codes_of(&chain_with("let a = 1; let a = 2; output = m1;")),
         [codes::UNUSED_LET, codes::DUPLICATE]
     );
 }
@@ -333,7 +327,7 @@ fn joint_checks() {
     );
     // A revolute joint does not accept linear units.
     assert_eq!(
-        check(&arm_with("limits { lower = -1 m; upper = 1 m; }", "")),
+        codes_of(&arm_with("limits { lower = -1 m; upper = 1 m; }", "")),
         [codes::WRONG_UNIT, codes::WRONG_UNIT]
     );
     let axis = arm_with("axis = [0, 2, 0];", "");
@@ -342,9 +336,9 @@ fn joint_checks() {
     };
     assert_eq!(arm.joints[0].axis, [0.0, 1.0, 0.0], "axes are normalised");
     let no_rotor = arm_with("", "").replace("rotor_inertia = 0.01 kg*m^2; ", "");
-    assert_eq!(check(&no_rotor), [codes::MISSING]);
+    assert_eq!(codes_of(&no_rotor), [codes::MISSING]);
     assert_eq!(
-        check(&arm_with(
+        codes_of(&arm_with(
             "dh { a = 0 m; alpha = 0 deg; d = 0 m; } axis = [1, 0, 0];",
             ""
         )),
@@ -354,7 +348,7 @@ fn joint_checks() {
         "dh { convention = standard; a = 0.1 m; alpha = 0 deg; d = 0 m; }",
         "joint j2 revolute { motor { torque_constant = 1 N*m/A; nominal_inertia = 1 kg*m^2; } link l2 { mass = 0 kg; } }",
     );
-    assert_eq!(check(&mixed), [codes::INCONSISTENT]);
+    assert_eq!(codes_of(&mixed), [codes::INCONSISTENT]);
     let gear = arm_with("", "").replace(
         "torque_constant = 1 N*m/A;",
         "torque_constant = 1 N*m/A; gear_ratio = 10;",
@@ -386,7 +380,7 @@ fn joint_checks() {
 #[test]
 fn manipulator_controllers() {
     assert_eq!(
-        check(&arm_with(
+        codes_of(&arm_with(
             "",
             "controller acceleration { kp = 100 1/s^2; kv = 20 1/s; }"
         )),
@@ -410,11 +404,11 @@ fn manipulator_controllers() {
     assert!(force.position_axes.is_empty());
     assert_eq!(force.singularity_damping, 0.01);
     assert_eq!(
-        check(&both.replace("[z, rx]", "[z, q]")),
+        codes_of(&both.replace("[z, rx]", "[z, q]")),
         [codes::UNKNOWN_WORD]
     );
     assert_eq!(
-        check(&both.replace("[z, rx]", "[z, z]")),
+        codes_of(&both.replace("[z, rx]", "[z, z]")),
         [codes::DUPLICATE]
     );
 }
@@ -422,12 +416,12 @@ fn manipulator_controllers() {
 #[test]
 fn inertia_tensor_in_context() {
     let massless = arm_with("", "").replace("mass = 1 kg;", "mass = 0 kg;");
-    assert_eq!(check(&massless), [codes::INERTIA_NOT_POSITIVE_DEFINITE]);
+    assert_eq!(codes_of(&massless), [codes::INERTIA_NOT_POSITIVE_DEFINITE]);
     let point = arm_with("", "").replace(
         "inertia { ixx = 0.01 kg*m^2; iyy = 0.01 kg*m^2; izz = 0.01 kg*m^2; }",
         "",
     );
-    assert_eq!(check(&point), [codes::INERTIA_NOT_POSITIVE_DEFINITE]);
+    assert_eq!(codes_of(&point), [codes::INERTIA_NOT_POSITIVE_DEFINITE]);
 }
 
 #[test]
@@ -436,12 +430,12 @@ fn lists_with_units() {
         "gravity = [0, 0, -9.81] m/s^2;",
         "gravity = [0, 0, -9.81 m] m/s^2;",
     );
-    assert_eq!(check(&source), [codes::WRONG_UNIT]);
+    assert_eq!(codes_of(&source), [codes::WRONG_UNIT]);
     let short = arm_with("", "").replace(
         "gravity = [0, 0, -9.81] m/s^2;",
         "gravity = [0, -9.81] m/s^2;",
     );
-    assert_eq!(check(&short), [codes::WRONG_LENGTH]);
+    assert_eq!(codes_of(&short), [codes::WRONG_LENGTH]);
     let from_let = arm_with("", "").replace(
         "gravity = [0, 0, -9.81] m/s^2;",
         "let g = [0, -9.81, 0] m/s^2; gravity = g;",
@@ -490,7 +484,7 @@ fn values_that_are_absurd_after_unit_conversion_are_located_errors() {
     assert_eq!(&source[subnormal.primary.span.range()], "1e-320 Hz");
     // 1e-306 mHz is subnormal only after the prefix is applied.
     let source = chain_with("").replace("sample_time = 1 ms;", "sample_rate = 1e-306 mHz;");
-    assert!(check(&source).contains(&codes::SUBNORMAL));
+    assert!(codes_of(&source).contains(&codes::SUBNORMAL));
     // Normal values whose modes overflow: ω² = K/J = 1e600.
     let source = chain_with("")
         .replace("2e-5 kg*m^2", "1e-300 kg*m^2")
@@ -505,14 +499,14 @@ fn values_that_are_absurd_after_unit_conversion_are_located_errors() {
     assert_eq!(&source[error.primary.span.range()], "1e300 N*m/rad");
     // Exponents are bounded, not saturated.
     assert!(
-        check(&chain_with("let big = 1 m^100; output = big;"))
+        codes_of(&chain_with("let big = 1 m^100; output = big;"))
             .contains(&codes::EXPONENT_OUT_OF_RANGE)
     );
     assert!(
-        check(&chain_with("let big = (1 m^60) * (1 m^60);"))
+        codes_of(&chain_with("let big = (1 m^60) * (1 m^60);"))
             .contains(&codes::EXPONENT_OUT_OF_RANGE)
     );
-    assert!(check(&chain_with("let big = (2 m)^120;")).contains(&codes::EXPONENT_OUT_OF_RANGE));
+    assert!(codes_of(&chain_with("let big = (2 m)^120;")).contains(&codes::EXPONENT_OUT_OF_RANGE));
 }
 
 #[test]
@@ -531,7 +525,7 @@ fn implausible_magnitudes_and_aliased_modes_warn() {
     // A one-prefix slip on the motor inertia (mg instead of g) moves the fastest mode above
     // Nyquist: sqrt(1.5 / 2e-8) ≈ 8.7e3 rad/s > π/1 ms.
     let source = chain_with("").replace("2e-5 kg*m^2", "2e-8 kg*m^2");
-    let found = check(&source);
+    let found = codes_of(&source);
     assert!(
         found.contains(&codes::MODE_ABOVE_NYQUIST)
             || found.contains(&codes::SAMPLE_TIME_ABOVE_MODE_PERIOD),
@@ -539,9 +533,9 @@ fn implausible_magnitudes_and_aliased_modes_warn() {
     );
     // A slow sample: 100 ms against a 44 Hz mode (period 23 ms) is beyond the mode's period.
     let source = chain_with("").replace("1 ms;", "100 ms;");
-    assert!(check(&source).contains(&codes::SAMPLE_TIME_ABOVE_MODE_PERIOD));
+    assert!(codes_of(&source).contains(&codes::SAMPLE_TIME_ABOVE_MODE_PERIOD));
     // Nothing for the ordinary model.
-    assert!(check(&chain_with("")).is_empty());
+    assert!(codes_of(&chain_with("")).is_empty());
     // A product of inertia may be as small as it likes (a tensor turned by an angle close to
     // a quarter turn); a moment that small is a typo.
     let tiny_product = arm_with("", "").replace(
@@ -550,12 +544,12 @@ fn implausible_magnitudes_and_aliased_modes_warn() {
     );
     assert!(tiny_product.contains("ixy = 7e-16"));
     assert!(
-        check(&tiny_product).is_empty(),
+        codes_of(&tiny_product).is_empty(),
         "{:?}",
-        check(&tiny_product)
+        codes_of(&tiny_product)
     );
     let tiny_moment = arm_with("", "").replace("izz = 0.01 kg*m^2;", "izz = 1e-16 kg*m^2;");
-    assert!(check(&tiny_moment).contains(&codes::IMPLAUSIBLE_MAGNITUDE));
+    assert!(codes_of(&tiny_moment).contains(&codes::IMPLAUSIBLE_MAGNITUDE));
 }
 
 #[test]
@@ -570,7 +564,7 @@ fn self_references_and_huge_axes_are_reported_for_what_they_are() {
     assert_eq!(&source[error.primary.span.range()], "lever * 2");
     // An outer constant of that name is a legal reference, not a self-reference.
     let source = chain_with("let k = 1.5 N*m/rad; mass m3 { let k = k * 2; inertia = 1 kg*m^2; }");
-    assert!(!check(&source).contains(&codes::SELF_REFERENCE));
+    assert!(!codes_of(&source).contains(&codes::SELF_REFERENCE));
     // A long axis is normalised, not reported as zero.
     let arm = model(&arm_with("axis = [0, 1e300, 1e300];", ""));
     let ir::Plant::Manipulator(manipulator) = arm.plant else {
@@ -581,9 +575,9 @@ fn self_references_and_huge_axes_are_reported_for_what_they_are() {
         (axis[1] - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15,
         "{axis:?}"
     );
-    assert!(check(&arm_with("axis = [0, 0, 0];", "")).contains(&codes::ZERO_AXIS));
+    assert!(codes_of(&arm_with("axis = [0, 0, 0];", "")).contains(&codes::ZERO_AXIS));
     assert!(
-        check(&chain_with("let r = 3 mΩ;"))
+        codes_of(&chain_with("let r = 3 mΩ;"))
             .iter()
             .all(|code| *code == codes::UNUSED_LET)
     );
@@ -711,14 +705,14 @@ fn coulomb_ramp_narrower_than_one_count_of_the_friction_velocity() {
     let narrow = format!("coulomb_smoothing = {} rad/s;", quantum * (1.0 - 1e-9));
     let wide = format!("coulomb_smoothing = {} rad/s;", quantum * (1.0 + 1e-9));
     assert_eq!(
-        check(&chain(&narrow, "", &rtob(100.0))),
+        codes_of(&chain(&narrow, "", &rtob(100.0))),
         [codes::COULOMB_RAMP_BELOW_COUNT]
     );
     assert!(compile(&chain(&narrow, "", &rtob(100.0))).model.is_some());
-    assert!(check(&chain(&wide, "", &rtob(100.0))).is_empty());
+    assert!(codes_of(&chain(&wide, "", &rtob(100.0))).is_empty());
     // The count scales with the bandwidth and inversely with the encoder's counts.
-    assert!(check(&chain(&narrow, "", &rtob(99.9))).is_empty());
-    assert!(check(&chain(&narrow, "encoder_counts = 16400;", &rtob(100.0))).is_empty());
+    assert!(codes_of(&chain(&narrow, "", &rtob(99.9))).is_empty());
+    assert!(codes_of(&chain(&narrow, "encoder_counts = 16400;", &rtob(100.0))).is_empty());
     // The default ramp (1 mrad/s) is below it too, and the warning then points at the actuator.
     let defaulted = chain("", "", &rtob(100.0));
     let compiled = compile(&defaulted);
@@ -728,7 +722,7 @@ fn coulomb_ramp_narrower_than_one_count_of_the_friction_velocity() {
     assert_eq!(warning.code, codes::COULOMB_RAMP_BELOW_COUNT);
     assert!(defaulted[warning.primary.span.start..].starts_with("actuator motor"));
     // No reaction-torque observer, or no Coulomb friction: nothing evaluates the ramp.
-    assert!(check(&chain(&narrow, "", "")).is_empty());
+    assert!(codes_of(&chain(&narrow, "", "")).is_empty());
     let frictionless = chain_with(&rtob(100.0));
-    assert!(check(&frictionless).is_empty());
+    assert!(codes_of(&frictionless).is_empty());
 }

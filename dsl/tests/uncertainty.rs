@@ -1,6 +1,9 @@
 //! Uncertainty boxes in the front end: the syntax, the boxes in the IR, and every mistake.
 
 use plantc_dsl::ir::{MassId, UncertainParameter};
+mod common;
+
+use common::{codes_of, model};
 use plantc_dsl::{codes, compile, ir};
 
 /// A chain with a PID; `stiffness`, `inertia` and `kp` are the values written for the uniform
@@ -19,20 +22,6 @@ fn chain(stiffness: &str, inertia: &str, kp: &str, extra: &str) -> String {
             controller pid {{ target = m2; kp = {kp}; derivative_bandwidth = 200 rad/s; }}
         }}"
     )
-}
-
-fn codes_of(source: &str) -> Vec<&'static str> {
-    compile(source)
-        .diagnostics
-        .iter()
-        .map(|diagnostic| diagnostic.code)
-        .collect()
-}
-
-fn model(source: &str) -> ir::Model {
-    let compiled = compile(source);
-    let rendered = plantc_dsl::diag::render(&compiled.diagnostics, "t.plant", source, false);
-    compiled.model.unwrap_or_else(|| panic!("{rendered}"))
 }
 
 #[test]

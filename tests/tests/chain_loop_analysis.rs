@@ -25,6 +25,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 use plantc_codegen::loops::margins::GainDirection;
+use plantc_dsl::ir::Model;
 use plantc_tests::compare;
 
 use crate::linear_loop::{
@@ -128,17 +129,7 @@ fn check_impulse_response(source: &str, seconds: f64) {
     );
     let ts = model.sample_time;
     let periods = (seconds / ts).round() as usize;
-    let trace = simulate(
-        &model,
-        chain_of(&model),
-        &mut Law {
-            pulse: PULSE,
-            step: 0.0,
-            gain: 1.0,
-        },
-        periods,
-    );
-    let command = trace.column("current_command").expect("command column");
+    let command = pulse_response(&model, periods);
     // The free response of the loop, from `SKIP` after the pulse on.
     let skip = (SKIP / ts).round() as usize;
     let signal: Vec<f64> = command[skip..]
@@ -199,6 +190,20 @@ fn check_impulse_response(source: &str, seconds: f64) {
 /// measured 1.8e-9 (two-inertia, 0.4 s) and 4.7e-10 (three-inertia, 4 s).
 const IMPULSE_TOLERANCE: f64 = 1e-8;
 
+/// The runtime's controller command over `periods` after the current pulse [`PULSE`].
+fn pulse_response(model: &Model, periods: usize) -> Vec<f64> {
+    let mut law = Law {
+        pulse: PULSE,
+        step: 0.0,
+        gain: 1.0,
+    };
+    let trace = simulate(model, chain_of(model), &mut law, periods);
+    trace
+        .column("current_command")
+        .expect("command column")
+        .to_vec()
+}
+
 /// The analysis' closed loop, driven by the same current pulse, reproduces the runtime's
 /// controller command sample for sample (the command the runtime records includes the pulse;
 /// the analysis' output is the controller's alone).
@@ -206,17 +211,7 @@ fn check_impulse_samples(source: &str, seconds: f64) {
     let model = linearised(source);
     let loop_analysis = analysis(&model);
     let periods = (seconds / model.sample_time).round() as usize;
-    let trace = simulate(
-        &model,
-        chain_of(&model),
-        &mut Law {
-            pulse: PULSE,
-            step: 0.0,
-            gain: 1.0,
-        },
-        periods,
-    );
-    let command = trace.column("current_command").expect("command column");
+    let command = pulse_response(&model, periods);
     let system = loop_analysis.closed_loop().expect("closed loop");
     let mut state = DVector::<f64>::zeros(system.phi.nrows());
     let (mut largest, mut peak): (f64, f64) = (0.0, 0.0);
